@@ -1,0 +1,24 @@
+//! `dacr`: a physics co-simulation of a dual-arm cutting robot (DACR) for coal-mine
+//! laneways, after Liu et al., "On the Relative Kinematics and Control of Dual-Arm
+//! Cutting Robots for a Coal Mine", Actuators 2024, 13, 157.
+//!
+//! Modules in data-flow order:
+//!
+//! - [`error`]: what can be wrong with an input, naming the file, the place and the fix
+//! - [`robot`]: URDF ⇒ `Robot`, the immutable kinematic tree (rail + two arms)
+//! - [`kinematics`]: (`Robot`, q) ⇒ link poses, head poses, Jacobians, relative Jacobian J_R
+//! - [`pseudo_inverse`]: J ⇒ damped pseudo-inverse by SVD, with the singular values
+
+pub(crate) mod chain;
+pub mod error;
+pub mod kinematics;
+pub mod pseudo_inverse;
+pub mod robot;
+
+pub use error::{OutOfLimits, RobotError};
+pub use kinematics::{Kinematics, RelativePose, head_poses, link_poses};
+pub use pseudo_inverse::{PseudoInverse, damped_pseudo_inverse};
+pub use robot::{Arm, Pose, Robot, RobotNames};
+
+/// The linear algebra crate of the physics engine, re-exported so users build one copy.
+pub use rapier3d::na;

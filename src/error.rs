@@ -70,3 +70,40 @@ pub struct OutOfLimits {
     pub lower: f64,
     pub upper: f64,
 }
+
+/// A scenario that cannot be run.
+#[derive(Debug, Error)]
+pub enum ScenarioError {
+    /// The file could not be read at all.
+    #[error("{file}: cannot read the scenario: {source}")]
+    Io {
+        file: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    /// The text is not RON of the scenario's shape (unknown fields included).
+    #[error("{file}:{line}:{column}: {message}")]
+    Syntax { file: PathBuf, line: usize, column: usize, message: String },
+    /// A `--set PATH=VALUE` that names no field or gives a value of the wrong type.
+    #[error("{file}: --set {path}: {message}")]
+    Override { file: PathBuf, path: String, message: String },
+    /// A value that is out of range or inconsistent with the rest.
+    #[error("{file}: {field}: {problem}")]
+    Invalid { file: PathBuf, field: String, problem: String },
+    /// The scenario's robot cannot be loaded.
+    #[error("{file}: robot.urdf: {source}")]
+    Robot {
+        file: PathBuf,
+        #[source]
+        source: Box<RobotError>,
+    },
+}
+
+/// A position-limit override that cannot be applied.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum LimitOverrideError {
+    #[error("there is no movable joint `{name}` (joints: {known})")]
+    UnknownJoint { name: String, known: String },
+    #[error("joint `{name}`: lower limit {lower} is above upper limit {upper}; swap them")]
+    Inverted { name: String, lower: f64, upper: f64 },
+}

@@ -10,12 +10,23 @@
 //! - [`pseudo_inverse`]: J ⇒ damped pseudo-inverse by SVD, with the singular values
 
 pub(crate) mod chain;
+pub mod controller;
 pub mod error;
+pub mod ik;
 pub mod kinematics;
+pub mod model;
+pub mod output;
+pub mod plant;
+pub mod plot;
 pub mod pseudo_inverse;
+pub mod report;
 pub mod robot;
+pub mod scenario;
+pub mod sim;
+pub mod summary;
+pub mod trajectory;
 
-pub use error::{OutOfLimits, RobotError};
+pub use error::{OutOfLimits, RobotError, ScenarioError};
 pub use kinematics::{Kinematics, RelativePose, head_poses, link_poses};
 pub use pseudo_inverse::{PseudoInverse, damped_pseudo_inverse};
 pub use robot::{Arm, Pose, Robot, RobotNames};

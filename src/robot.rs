@@ -204,6 +204,8 @@ pub struct Robot {
     pub chain_dofs: [Vec<usize>; 2],
     /// Both chains compiled for forward kinematics.
     pub(crate) chains: Chains,
+    /// The parsed URDF, for building the physics from it.
+    pub(crate) urdf: urdf_rs::Robot,
 }
 
 impl Robot {
@@ -258,6 +260,33 @@ impl Robot {
             }
         }
         Ok(())
+    }
+
+    /// This robot with the position limits of some joints replaced; a bound that is
+    /// `None` is lifted (±∞). An error names the joint that does not exist or the range
+    /// that is inverted.
+    pub fn with_position_limits(
+        &self,
+        overrides: &[(String, Option<f64>, Option<f64>)],
+    ) -> Result<Robot, crate::error::LimitOverrideError> {
+        let mut robot = self.clone();
+        for (name, lower, upper) in overrides {
+            let d = robot.dof_index(name).ok_or_else(|| crate::error::LimitOverrideError::UnknownJoint {
+                name: name.clone(),
+                known: self.dof_names(),
+            })?;
+            let lower = lower.unwrap_or(f64::NEG_INFINITY);
+            let upper = upper.unwrap_or(f64::INFINITY);
+            if lower > upper {
+                return Err(crate::error::LimitOverrideError::Inverted { name: name.clone(), lower, upper });
+            }
+            let dof = &mut robot.dofs[d];
+            dof.limits.lower = lower;
+            dof.limits.upper = upper;
+            let limits = dof.limits;
+            robot.joints[dof.joint].limits = Some(limits);
+        }
+        Ok(robot)
     }
 
     /// The names of the degrees of freedom, comma-separated, in column order.
@@ -667,7 +696,18 @@ impl Builder<'_> {
         let chain_dofs = chain_joints.clone().map(|c| c.iter().filter_map(|j| j.dof).collect());
         let chains = Chains::compile([&chain_joints[0], &chain_joints[1]], shared_len);
 
-        Ok(Robot { name: urdf.name.clone(), file: self.file(), links, joints, dofs, rail, tips, chain_dofs, chains })
+        Ok(Robot {
+            name: urdf.name.clone(),
+            file: self.file(),
+            links,
+            joints,
+            dofs,
+            rail,
+            tips,
+            chain_dofs,
+            chains,
+            urdf: urdf.clone(),
+        })
     }
 
     fn limits(&self, line: LineRef, place: &str, uj: &urdf_rs::Joint) -> Result<Limits, RobotError> {
@@ -856,7 +896,7 @@ mod tests {
         assert_eq!(arm_of("carriage"), None);
         assert_eq!(arm_of("left_turret"), Some(Arm::Left));
         assert_eq!(arm_of("left_cutter"), Some(Arm::Left));
-        assert_eq!(arm_of("right_telescope"), Some(Arm::Right));
+        assert_eq!(arm_of("right_arm"), Some(Arm::Right));
     }
 
     #[test]

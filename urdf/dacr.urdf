@@ -17,8 +17,7 @@
     right_pitch  q6  as left_pitch
     right_boom   a6  as left_boom
 
-  Masses: platform 5 t, turret links 0.5 t, booms 0.8 t (outer 0.6 t + telescope
-  0.2 t), cutter heads 0.6 t. Inertias are those of the collision solids with the
+  Masses: platform 5 t, turret links 0.5 t, booms 0.8 t, cutter heads 0.6 t. Inertias are those of the collision solids with the
   link's mass (box: m/12 (b^2 + c^2); cylinder: m r^2 / 2 about its axis,
   m (3 r^2 + l^2) / 12 across it). Inertial frames are not rotated.
 -->
@@ -95,8 +94,8 @@
   <link name="left_arm">
     <inertial>
       <origin xyz="1.8 0 0" rpy="0 0 0"/>
-      <mass value="600"/>
-      <inertia ixx="12.25" ixy="0" ixz="0" iyy="456.125" iyz="0" izz="456.125"/>
+      <mass value="800"/>
+      <inertia ixx="16.333333333333332" ixy="0" ixz="0" iyy="608.1666666666666" iyz="0" izz="608.1666666666666"/>
     </inertial>
     <collision>
       <origin xyz="1.8 0 0" rpy="0 0 0"/>
@@ -108,32 +107,15 @@
   <joint name="left_boom" type="prismatic">
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <parent link="left_arm"/>
-    <child link="left_telescope"/>
+    <child link="left_cutter"/>
     <axis xyz="1 0 0"/>
     <limit lower="4.08" upper="4.88" effort="100000" velocity="0.3"/>
     <dynamics damping="0" friction="0"/>
   </joint>
 
-  <!-- inner boom; its origin is the cutter-head centre -->
-  <link name="left_telescope">
-    <inertial>
-      <origin xyz="-1.05 0 0" rpy="0 0 0"/>
-      <mass value="200"/>
-      <inertia ixx="3" ixy="0" ixz="0" iyy="21.666666666666668" iyz="0" izz="21.666666666666668"/>
-    </inertial>
-    <collision>
-      <origin xyz="-1.05 0 0" rpy="0 0 0"/>
-      <geometry><box size="1.1 0.3 0.3"/></geometry>
-    </collision>
-  </link>
-
-  <joint name="left_head_mount" type="fixed">
-    <origin xyz="0 0 0" rpy="0 0 0"/>
-    <parent link="left_telescope"/>
-    <child link="left_cutter"/>
-  </joint>
-
-  <!-- cutter head: drum of radius 0.5 m and length 1 m on the boom axis -->
+  <!-- cutter head, carried by the telescope: a drum of radius 0.5 m and length 1 m on the
+       boom axis, centred on the link origin; behind it the inner telescope tube, whose
+       mass is lumped into the head's -->
   <link name="left_cutter">
     <inertial>
       <origin xyz="0 0 0" rpy="0 0 0"/>
@@ -143,6 +125,10 @@
     <collision>
       <origin xyz="0 0 0" rpy="0 1.5707963267948966 0"/>
       <geometry><cylinder radius="0.5" length="1"/></geometry>
+    </collision>
+    <collision>
+      <origin xyz="-1.05 0 0" rpy="0 0 0"/>
+      <geometry><box size="1.1 0.3 0.3"/></geometry>
     </collision>
   </link>
 
@@ -180,8 +166,8 @@
   <link name="right_arm">
     <inertial>
       <origin xyz="1.8 0 0" rpy="0 0 0"/>
-      <mass value="600"/>
-      <inertia ixx="12.25" ixy="0" ixz="0" iyy="456.125" iyz="0" izz="456.125"/>
+      <mass value="800"/>
+      <inertia ixx="16.333333333333332" ixy="0" ixz="0" iyy="608.1666666666666" iyz="0" izz="608.1666666666666"/>
     </inertial>
     <collision>
       <origin xyz="1.8 0 0" rpy="0 0 0"/>
@@ -192,28 +178,10 @@
   <joint name="right_boom" type="prismatic">
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <parent link="right_arm"/>
-    <child link="right_telescope"/>
+    <child link="right_cutter"/>
     <axis xyz="1 0 0"/>
     <limit lower="4.08" upper="4.88" effort="100000" velocity="0.3"/>
     <dynamics damping="0" friction="0"/>
-  </joint>
-
-  <link name="right_telescope">
-    <inertial>
-      <origin xyz="-1.05 0 0" rpy="0 0 0"/>
-      <mass value="200"/>
-      <inertia ixx="3" ixy="0" ixz="0" iyy="21.666666666666668" iyz="0" izz="21.666666666666668"/>
-    </inertial>
-    <collision>
-      <origin xyz="-1.05 0 0" rpy="0 0 0"/>
-      <geometry><box size="1.1 0.3 0.3"/></geometry>
-    </collision>
-  </link>
-
-  <joint name="right_head_mount" type="fixed">
-    <origin xyz="0 0 0" rpy="0 0 0"/>
-    <parent link="right_telescope"/>
-    <child link="right_cutter"/>
   </joint>
 
   <link name="right_cutter">
@@ -225,6 +193,10 @@
     <collision>
       <origin xyz="0 0 0" rpy="0 1.5707963267948966 0"/>
       <geometry><cylinder radius="0.5" length="1"/></geometry>
+    </collision>
+    <collision>
+      <origin xyz="-1.05 0 0" rpy="0 0 0"/>
+      <geometry><box size="1.1 0.3 0.3"/></geometry>
     </collision>
   </link>
 

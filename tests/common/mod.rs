@@ -50,3 +50,18 @@ pub const TABLE_2: [[f64; 7]; 8] = [
     [0.7826, -FRAC_PI_2, 0.0, 4.08, FRAC_PI_2, 0.0, 4.08],
     [1.0, 0.0, 0.0, 4.88, 0.0, 0.0, 4.88],
 ];
+
+/// The model of a shipped scenario, with `--set` overrides.
+pub fn scenario_model(name: &str, overrides: &[&str]) -> dacr::model::Model {
+    let sets: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    let file = dacr::scenario::Scenario::load(&repo_path(&format!("scenarios/{name}")), &sets)
+        .unwrap_or_else(|e| panic!("scenarios/{name} loads: {e}"));
+    dacr::model::Model::build(&file).unwrap_or_else(|e| panic!("scenarios/{name} builds: {e}"))
+}
+
+/// Runs a model and summarises it.
+pub fn run_and_summarise(model: &dacr::model::Model) -> (dacr::sim::Run, dacr::summary::Summary) {
+    let run = dacr::sim::run(model, &mut |_| {});
+    let summary = dacr::summary::Summary::of(model, &run);
+    (run, summary)
+}

@@ -1,0 +1,519 @@
+//! `ScenarioFile` ⇒ `Model`: everything one run needs, checked once, then read-only.
+//!
+//! Like MuJoCo's mjModel the model never changes during a run; everything that does
+//! lives in the simulation's state. Many runs (sweep points, threads) can share one.
+//! Every check that can fail is made here, so that nothing downstream returns a
+//! scenario error: each names the file, the field and the fix.
+
+use std::path::{Path, PathBuf};
+
+use crate::error::ScenarioError;
+use crate::ik::ArmGeometry;
+use crate::robot::{Arm, Robot, RobotNames};
+use crate::scenario::{
+    ClearanceSpec, Curve, JacobianAt, LanewaySpec, Mode, NullSpace, Scenario, ScenarioFile, SectionShape,
+    TrajectorySpec,
+};
+use crate::trajectory::{ArmPath, ArmPlan, Reference, VirtualLinkTurn};
+
+/// The URDF used when a scenario names none: `urdf/dacr.urdf`, built into the program.
+pub const BUILT_IN_URDF: &str = include_str!("../urdf/dacr.urdf");
+
+/// How the built-in URDF is named in messages.
+pub const BUILT_IN_URDF_NAME: &str = "urdf/dacr.urdf (built in)";
+
+/// Longest run accepted, in control steps (a guard against a mistyped duration).
+pub const MAX_CONTROL_STEPS: usize = 10_000_000;
+
+/// The controller's settings, checked.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ControllerParams {
+    /// K1 per control step, one per component of the relative pose error.
+    pub gains: [f64; 6],
+    pub null_space: NullSpace,
+    /// K_N, 1/s.
+    pub null_space_gain: f64,
+    /// λ of the damped pseudo-inverse.
+    pub damping: f64,
+    pub jacobian_at: JacobianAt,
+}
+
+/// One run, ready to simulate.
+#[derive(Clone, Debug)]
+pub struct Model {
+    /// The run's name.
+    pub name: String,
+    /// The scenario file it came from.
+    pub file: PathBuf,
+    /// The scenario as resolved (overrides applied, paths resolved).
+    pub scenario: Scenario,
+    /// The URDF text the robot was read from.
+    pub urdf_text: String,
+    /// The robot, with the scenario's limit overrides applied.
+    pub robot: Robot,
+    pub mode: Mode,
+    /// The plan: q_d(t), q̇_d(t), rail included.
+    pub reference: Reference,
+    /// The configuration the physics starts from, all columns.
+    pub initial: Vec<f64>,
+    pub controller: ControllerParams,
+    /// Seconds between control steps.
+    pub control_period: f64,
+    /// Seconds per physics step.
+    pub physics_step: f64,
+    /// Physics steps per control step.
+    pub substeps: usize,
+    /// Control steps in the run.
+    pub control_steps: usize,
+    pub laneway: Option<LanewaySpec>,
+    pub clearance: ClearanceSpec,
+    /// Where the outputs go.
+    pub output: PathBuf,
+}
+
+impl Model {
+    /// Checks a scenario and builds its model.
+    pub fn build(source: &ScenarioFile) -> Result<Model, ScenarioError> {
+        let file = &source.file;
+        let s = &source.scenario;
+        let invalid = |field: &str, problem: String| ScenarioError::Invalid {
+            file: file.clone(),
+            field: field.to_string(),
+            problem,
+        };
+        let finite = |field: &str, v: f64| {
+            if v.is_finite() { Ok(v) } else { Err(invalid(field, format!("{v} is not a finite number"))) }
+        };
+
+        // the robot, with the scenario's limits
+        let names = RobotNames {
+            rail: s.robot.rail.clone(),
+            left_tip: s.robot.left_tip.clone(),
+            right_tip: s.robot.right_tip.clone(),
+        };
+        let robot_error = |source| ScenarioError::Robot { file: file.clone(), source: Box::new(source) };
+        let (urdf_text, urdf_path) = match &s.robot.urdf {
+            Some(path) => (
+                std::fs::read_to_string(path)
+                    .map_err(|source| robot_error(crate::error::RobotError::Io { file: path.clone(), source }))?,
+                path.clone(),
+            ),
+            None => (BUILT_IN_URDF.to_string(), PathBuf::from(BUILT_IN_URDF_NAME)),
+        };
+        let robot = Robot::from_urdf_str(&urdf_text, &urdf_path, &names).map_err(robot_error)?;
+        let overrides: Vec<(String, Option<f64>, Option<f64>)> =
+            s.robot.joint_limits.iter().map(|(name, r)| (name.clone(), r.lower, r.upper)).collect();
+        let robot =
+            robot.with_position_limits(&overrides).map_err(|e| invalid("robot.joint_limits", format!("{e}")))?;
+        let arm_dofs: Vec<usize> =
+            robot.dofs.iter().enumerate().filter(|(_, d)| d.arm.is_some()).map(|(i, _)| i).collect();
+        let arm_names = || arm_dofs.iter().map(|&d| robot.dofs[d].name.as_str()).collect::<Vec<_>>().join(",");
+
+        // rates and steps
+        let control_rate = finite("control_rate", s.control_rate)?;
+        if control_rate <= 0.0 {
+            return Err(invalid("control_rate", format!("{control_rate} Hz; give a positive rate, e.g. 10")));
+        }
+        let control_period = 1.0 / control_rate;
+        let physics_step = finite("physics_step", s.physics_step)?;
+        if physics_step <= 0.0 || physics_step > 0.01 + 1e-12 {
+            return Err(invalid("physics_step", format!("{physics_step} s; it must be in (0, 0.01]")));
+        }
+        let ratio = control_period / physics_step;
+        let substeps = ratio.round() as usize;
+        if substeps == 0 || (ratio - substeps as f64).abs() > 1e-6 {
+            return Err(invalid(
+                "physics_step",
+                format!(
+                    "{physics_step} s does not divide the control period {control_period} s; use {} s",
+                    control_period / (ratio.ceil().max(1.0))
+                ),
+            ));
+        }
+
+        // the mode and the rail
+        let rail_speed = finite("rail_speed", s.rail_speed)?;
+        let rail_limits = robot.dofs[robot.rail].limits;
+        if s.mode == Mode::Mode2 && (rail_speed < 0.0 || rail_speed > rail_limits.velocity) {
+            return Err(invalid(
+                "rail_speed",
+                format!("{rail_speed} m/s; it must be in [0, {}], the rail's velocity limit", rail_limits.velocity),
+            ));
+        }
+        let rail_start = finite("initial.rail", s.initial.rail)?;
+        if !rail_limits.contains(rail_start) {
+            return Err(invalid(
+                "initial.rail",
+                format!("{rail_start} m is outside the rail's range [{}, {}]", rail_limits.lower, rail_limits.upper),
+            ));
+        }
+
+        // the plan of each arm
+        let own = |arm: Arm| robot.arm_dofs(arm).collect::<Vec<usize>>();
+        let offsets = [s.start_offsets.left, s.start_offsets.right];
+        for (arm, offset) in Arm::BOTH.iter().zip(offsets) {
+            let field = format!("start_offsets.{}", arm.name());
+            finite(&field, offset)?;
+            if offset < 0.0 {
+                return Err(invalid(&field, format!("{offset} s; an arm cannot start before the run")));
+            }
+        }
+        let (paths, virtual_link) = match &s.trajectory {
+            TrajectorySpec::JointPoints { points, segment_steps, paper_virtual_link } => {
+                if points.len() < 2 {
+                    return Err(invalid("trajectory.points", format!("{} points; give at least 2", points.len())));
+                }
+                if segment_steps.len() + 1 != points.len() {
+                    return Err(invalid(
+                        "trajectory.segment_steps",
+                        format!(
+                            "{} segments for {} points; give one step count per segment",
+                            segment_steps.len(),
+                            points.len()
+                        ),
+                    ));
+                }
+                if let Some(k) = segment_steps.iter().position(|&n| n == 0) {
+                    return Err(invalid(
+                        &format!("trajectory.segment_steps.{k}"),
+                        "0 steps; a segment needs at least 1".into(),
+                    ));
+                }
+                for (k, point) in points.iter().enumerate() {
+                    if point.len() != arm_dofs.len() {
+                        return Err(invalid(
+                            &format!("trajectory.points.{k}"),
+                            format!("{} values; give {} ({})", point.len(), arm_dofs.len(), arm_names()),
+                        ));
+                    }
+                    for (&d, &v) in arm_dofs.iter().zip(point) {
+                        let dof = &robot.dofs[d];
+                        if !dof.limits.contains(v) {
+                            return Err(invalid(
+                                &format!("trajectory.points.{k}"),
+                                format!(
+                                    "joint `{}` = {v} is outside its range [{}, {}]; change the point or lift the limit in robot.joint_limits",
+                                    dof.name, dof.limits.lower, dof.limits.upper
+                                ),
+                            ));
+                        }
+                    }
+                }
+                let mut times = vec![0.0];
+                for &n in segment_steps {
+                    times.push(times.last().expect("non-empty") + n as f64 * control_period);
+                }
+                let paths = Arm::BOTH.map(|arm| {
+                    let columns: Vec<usize> =
+                        own(arm).iter().map(|d| arm_dofs.iter().position(|a| a == d).expect("an arm joint")).collect();
+                    ArmPath::Quintic {
+                        times: times.clone(),
+                        points: points.iter().map(|p| columns.iter().map(|&c| p[c]).collect()).collect(),
+                    }
+                });
+                let virtual_link = if *paper_virtual_link {
+                    let geometry = Arm::BOTH.map(|arm| ArmGeometry::of(&robot, arm));
+                    let [Ok(left), Ok(right)] = geometry else {
+                        let e = geometry.into_iter().find_map(Result::err).expect("one failed");
+                        return Err(invalid("trajectory.paper_virtual_link", e.to_string()));
+                    };
+                    let l1 = left.yaw_point.y.abs();
+                    Some(VirtualLinkTurn { yaw_dofs: [left.dofs[0], right.dofs[0]], l1 })
+                } else {
+                    None
+                };
+                (paths, virtual_link)
+            }
+            TrajectorySpec::Cartesian { left, right } => {
+                let mut paths = Vec::new();
+                for (arm, curve) in Arm::BOTH.iter().zip([left, right]) {
+                    let field = format!("trajectory.{}", arm.name());
+                    check_curve(curve).map_err(|p| invalid(&field, p))?;
+                    let geometry = ArmGeometry::of(&robot, *arm).map_err(|e| invalid(&field, e.to_string()))?;
+                    let yaw = &robot.dofs[geometry.dofs[0]].limits;
+                    let yaw_near = if yaw.lower.is_finite() && yaw.upper.is_finite() {
+                        0.5 * (yaw.lower + yaw.upper)
+                    } else {
+                        0.0
+                    };
+                    paths.push(ArmPath::Cartesian { curve: curve.clone(), geometry, yaw_near });
+                }
+                let [l, r]: [ArmPath; 2] = paths.try_into().expect("two arms");
+                ([l, r], None)
+            }
+        };
+        let [left_path, right_path] = paths;
+        let reference = Reference {
+            ndofs: robot.ndofs(),
+            rail: robot.rail,
+            rail_start,
+            rail_speed: if s.mode == Mode::Mode2 { rail_speed } else { 0.0 },
+            arms: [
+                ArmPlan { dofs: own(Arm::Left), start_offset: offsets[0], path: left_path },
+                ArmPlan { dofs: own(Arm::Right), start_offset: offsets[1], path: right_path },
+            ],
+            virtual_link,
+        };
+
+        // the duration, a whole number of control periods
+        let duration = match s.duration {
+            Some(d) => finite("duration", d)?,
+            None => reference.duration(),
+        };
+        if duration <= 0.0 {
+            return Err(invalid("duration", format!("{duration} s; give a positive duration")));
+        }
+        let periods = duration / control_period;
+        let control_steps = periods.round() as usize;
+        if (periods - control_steps as f64).abs() > 1e-6 {
+            return Err(invalid(
+                "duration",
+                format!(
+                    "{duration} s is not a whole number of control periods ({control_period} s); use {} s",
+                    periods.round() * control_period
+                ),
+            ));
+        }
+        if control_steps > MAX_CONTROL_STEPS {
+            return Err(invalid(
+                "duration",
+                format!("{duration} s is {control_steps} control steps; the most is {MAX_CONTROL_STEPS}"),
+            ));
+        }
+        if let Some(point) = first_unreachable(&reference, &robot, control_period, control_steps) {
+            return Err(invalid("trajectory", point));
+        }
+
+        // where the physics starts
+        let mut initial = reference.at(0.0).q;
+        if let Some(joints) = &s.initial.joints {
+            if joints.len() != arm_dofs.len() {
+                return Err(invalid(
+                    "initial.joints",
+                    format!("{} values; give {} ({})", joints.len(), arm_dofs.len(), arm_names()),
+                ));
+            }
+            for (&d, &v) in arm_dofs.iter().zip(joints) {
+                let dof = &robot.dofs[d];
+                if !dof.limits.contains(v) {
+                    return Err(invalid(
+                        "initial.joints",
+                        format!(
+                            "joint `{}` = {v} is outside its range [{}, {}]",
+                            dof.name, dof.limits.lower, dof.limits.upper
+                        ),
+                    ));
+                }
+                initial[d] = v;
+            }
+        }
+        initial[robot.rail] = rail_start;
+
+        // the controller
+        let c = &s.controller;
+        if c.gains.len() != 6 {
+            return Err(invalid(
+                "controller.gains",
+                format!(
+                    "{} values; give 6, one per component of the relative pose error (x, y, z, rx, ry, rz)",
+                    c.gains.len()
+                ),
+            ));
+        }
+        let mut gains = [0.0; 6];
+        for (k, &g) in c.gains.iter().enumerate() {
+            let field = format!("controller.gains.{k}");
+            finite(&field, g)?;
+            if g <= 0.0 || g > 1.0 {
+                return Err(invalid(
+                    &field,
+                    format!("{g}; K1 is applied per control step (e shrinks by 1 − K1), so it must be in (0, 1]"),
+                ));
+            }
+            gains[k] = g;
+        }
+        let null_space_gain = finite("controller.null_space_gain", c.null_space_gain)?;
+        if null_space_gain < 0.0 || null_space_gain * control_period > 1.0 {
+            return Err(invalid(
+                "controller.null_space_gain",
+                format!("{null_space_gain} 1/s; it must be in [0, {}] (at most one period's worth)", control_rate),
+            ));
+        }
+        let damping = finite("controller.damping", c.damping)?;
+        if damping < 0.0 {
+            return Err(invalid("controller.damping", format!("{damping}; λ must not be negative")));
+        }
+
+        // the laneway and the clearances
+        if let Some(l) = &s.laneway {
+            check_laneway(l).map_err(|(field, problem)| invalid(&format!("laneway.{field}"), problem))?;
+        }
+        for (field, v) in [("clearance.arm_arm", s.clearance.arm_arm), ("clearance.arm_wall", s.clearance.arm_wall)] {
+            finite(field, v)?;
+            if v < 0.0 {
+                return Err(invalid(field, format!("{v} m; a clearance must not be negative")));
+            }
+        }
+
+        let name = s.name.clone().unwrap_or_else(|| "scenario".into());
+        let output = s.output.clone().unwrap_or_else(|| Path::new("out").join(&name));
+        Ok(Model {
+            name,
+            file: file.clone(),
+            scenario: s.clone(),
+            urdf_text,
+            robot,
+            mode: s.mode,
+            reference,
+            initial,
+            controller: ControllerParams {
+                gains,
+                null_space: c.null_space,
+                null_space_gain,
+                damping,
+                jacobian_at: c.jacobian_at,
+            },
+            control_period,
+            physics_step,
+            substeps,
+            control_steps,
+            laneway: s.laneway.clone(),
+            clearance: s.clearance,
+            output,
+        })
+    }
+
+    /// Simulated time, s.
+    pub fn duration(&self) -> f64 {
+        self.control_steps as f64 * self.control_period
+    }
+}
+
+/// The first control instant at which the plan leaves a joint's range (Cartesian paths
+/// can; joint points were checked one by one), as a message.
+fn first_unreachable(reference: &Reference, robot: &Robot, period: f64, steps: usize) -> Option<String> {
+    let cartesian = reference.arms.iter().any(|a| matches!(a.path, ArmPath::Cartesian { .. }));
+    if !cartesian && reference.virtual_link.is_none() {
+        return None;
+    }
+    (0..=steps).find_map(|k| {
+        let t = k as f64 * period;
+        let q = reference.at(t).q;
+        robot.dofs.iter().zip(&q).enumerate().find_map(|(d, (dof, &v))| {
+            (d != robot.rail && !(dof.limits.contains(v) && v.is_finite())).then(|| {
+                format!(
+                    "at t = {t:.2} s the plan needs joint `{}` = {v:.4}, outside its range [{}, {}]; lift the limit in robot.joint_limits",
+                    dof.name, dof.limits.lower, dof.limits.upper
+                )
+            })
+        })
+    })
+}
+
+fn check_curve(curve: &Curve) -> Result<(), String> {
+    let positive = |what: &str, v: f64| {
+        if v.is_finite() && v > 0.0 { Ok(()) } else { Err(format!("{what} is {v}; it must be positive")) }
+    };
+    match curve {
+        Curve::Circle { radius, period, .. } => {
+            positive("radius", *radius)?;
+            positive("period", *period)
+        }
+        Curve::Rectangle { y, z, period, .. } => {
+            positive("period", *period)?;
+            if y.0 >= y.1 || z.0 >= z.1 {
+                return Err(format!("the rectangle's y {y:?} and z {z:?} must each be (low, high)"));
+            }
+            Ok(())
+        }
+    }
+}
+
+fn check_laneway(l: &LanewaySpec) -> Result<(), (&'static str, String)> {
+    let positive = |field: &'static str, v: f64| {
+        if v.is_finite() && v > 0.0 { Ok(()) } else { Err((field, format!("{v} m; it must be positive"))) }
+    };
+    positive("width", l.width)?;
+    positive("wall_height", l.wall_height)?;
+    match l.shape {
+        SectionShape::Rectangular if l.arch_rise != 0.0 => {
+            return Err((
+                "arch_rise",
+                format!("{} m on a Rectangular section; use shape: Arched or arch_rise: 0", l.arch_rise),
+            ));
+        }
+        SectionShape::Arched => {
+            positive("arch_rise", l.arch_rise)?;
+            if l.arch_rise > l.width / 2.0 {
+                return Err((
+                    "arch_rise",
+                    format!("{} m; an arch rises at most half the width ({} m)", l.arch_rise, l.width / 2.0),
+                ));
+            }
+        }
+        _ => {}
+    }
+    for (field, v) in [("floor", l.floor), ("center_y", l.center_y)] {
+        if !v.is_finite() {
+            return Err((field, format!("{v} is not a finite number")));
+        }
+    }
+    if let Some(face) = l.face
+        && !face.is_finite()
+    {
+        return Err(("face", format!("{face} is not a finite number")));
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn build(text: &str) -> Result<Model, ScenarioError> {
+        let file = Scenario::from_ron_str(text, Path::new("test.ron"), &[])?;
+        Model::build(&file)
+    }
+
+    #[test]
+    fn the_default_scenario_is_460_control_steps_of_10_physics_steps() {
+        let model = build("()").unwrap();
+        assert_eq!(model.control_steps, 460);
+        assert_eq!(model.substeps, 10);
+        assert!((model.duration() - 46.0).abs() < 1e-12);
+        assert_eq!(model.initial[1..], crate::scenario::DEFAULT_START);
+    }
+
+    #[test]
+    fn a_physics_step_that_does_not_divide_the_period_is_refused() {
+        let message = build("(physics_step: 0.003)").unwrap_err().to_string();
+        assert!(message.contains("physics_step") && message.contains("does not divide"), "{message}");
+        let message = build("(physics_step: 0.02)").unwrap_err().to_string();
+        assert!(message.contains("(0, 0.01]"), "{message}");
+    }
+
+    #[test]
+    fn negative_durations_and_bad_gains_are_refused_by_field() {
+        let message = build("(duration: -1.0)").unwrap_err().to_string();
+        assert!(message.contains("test.ron: duration:"), "{message}");
+        let message = build("(controller: (gains: [0.1, 0.1, 1.5, 0.1, 0.1, 0.1]))").unwrap_err().to_string();
+        assert!(message.contains("controller.gains.2") && message.contains("(0, 1]"), "{message}");
+        let message = build("(controller: (gains: [0.1, 0.1]))").unwrap_err().to_string();
+        assert!(message.contains("give 6"), "{message}");
+    }
+
+    #[test]
+    fn a_point_outside_the_limits_names_the_joint_and_the_way_out() {
+        let text = "(trajectory: JointPoints(points: [[0.0, 0.5, 4.5, 0.0, 0.5, 4.5], [0.0, 0.5, 5.0, 0.0, 0.5, 4.5]], segment_steps: [10]))";
+        let message = build(text).unwrap_err().to_string();
+        assert!(
+            message.contains("trajectory.points.1")
+                && message.contains("left_boom")
+                && message.contains("joint_limits"),
+            "{message}"
+        );
+        let lifted = "(robot: (joint_limits: {\"left_boom\": (lower: 4.0)}), trajectory: JointPoints(points: [[0.0, 0.5, 4.5, 0.0, 0.5, 4.5], [0.0, 0.5, 5.0, 0.0, 0.5, 4.5]], segment_steps: [10]))";
+        let model = build(lifted).unwrap();
+        assert_eq!(model.control_steps, 10);
+    }
+}

@@ -1,0 +1,333 @@
+//! `Model` ⇒ the rapier3d world; `Command` ⇒ joint motors; `step`; physics ⇒ `JointState`.
+//!
+//! The robot is loaded by rapier3d-urdf as one multibody with a fixed root, then a thin
+//! pass adds what that loader ignores: our checked mass properties (rapier3d-urdf drops
+//! a rotated inertial frame), the scenario's position limits, a motor on every movable
+//! joint with the URDF's effort limit as its force bound, the URDF's `<dynamics>`
+//! damping and friction, and the start configuration (the loader starts at zero).
+//!
+//! Drives: the arm joints are velocity servos (the commanded rate is the motor's target
+//! velocity, its force bounded by the effort limit), as a hydraulic valve drives a boom.
+//! The rail is a position servo following its feed s0 + V t in mode 2, and locked by
+//! its limits where it starts in mode 1. Gravity acts along −z. No contacts are simulated: the rock and the
+//! laneway are not bodies, and the monitor checks clearances explicitly (rapier's
+//! self-contact switch would in any case cover both arms at once).
+
+use rapier3d::prelude::*;
+use rapier3d_urdf::{UrdfLoaderOptions, UrdfMultibodyOptions, UrdfRobot};
+
+use crate::model::Model;
+use crate::robot::{JointKind, Pose};
+use crate::scenario::Mode;
+
+/// Gain of the velocity servos, 1/s: the motor removes dt·G / (1 + dt·G) of the velocity
+/// error per physics step (99.5 % at 10 ms), and gravity leaves a creep of g / G (about
+/// 0.1 mrad/s on a pitch joint) for the controller to take out.
+pub const VELOCITY_SERVO_GAIN: f32 = 20000.0;
+
+/// Solver substeps per physics step (rapier's `num_solver_iterations`).
+pub const SOLVER_SUBSTEPS: usize = 1;
+
+/// Gauss–Seidel passes over the joint constraints per substep. All seven motors are
+/// coupled through the mass matrix; one pass leaves a velocity residual that lags the
+/// joints by a fraction of a step at every command change, an error proportional to the
+/// physics step. Four passes make a 10 ms step agree with a 2.5 ms step to about 1 %.
+pub const PGS_ITERATIONS: usize = 4;
+
+/// Stiffness (1/s²) and damping (1/s) of the rail's feed servo in mode 2: critically
+/// damped at 100 rad/s, per unit of effective mass.
+pub const RAIL_SERVO: (f32, f32) = (10_000.0, 200.0);
+
+/// The measured state of the robot, in column order.
+#[derive(Clone, Debug, PartialEq)]
+pub struct JointState {
+    /// Simulated time, s.
+    pub t: f64,
+    /// Joint coordinates, m or rad.
+    pub q: Vec<f64>,
+    /// Joint rates, m/s or rad/s.
+    pub q_dot: Vec<f64>,
+}
+
+/// What the controller asks of the drives until the next control step.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Command {
+    /// Target rates of the arm joints, column order (the rail's entry is its feed rate).
+    pub q_dot: Vec<f64>,
+    /// Target position of the rail, m.
+    pub rail_position: f64,
+}
+
+/// Something the physics did that ends a run.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum PlantError {
+    /// The URDF could not be turned into a single multibody.
+    #[error("the robot cannot be built as one multibody: {0}")]
+    Build(String),
+    /// rapier quarantined bodies whose state went NaN or infinite.
+    #[error("the physics diverged: rapier quarantined {0} bodies whose state was not finite")]
+    Quarantined(usize),
+    /// A joint coordinate or rate that is not finite.
+    #[error("the physics diverged: joint `{joint}` is {value}")]
+    NonFinite { joint: String, value: f64 },
+}
+
+/// Where one of our columns lives in rapier's multibody.
+#[derive(Clone, Copy, Debug)]
+struct DofSlot {
+    link: usize,
+    axis: JointAxis,
+    /// Index into the generalized coordinates (after the root is fixed).
+    assembly: usize,
+}
+
+/// The physics world holding the robot.
+pub struct Plant {
+    world: PhysicsWorld,
+    handle: MultibodyJointHandle,
+    slots: Vec<DofSlot>,
+    /// Rigid body of each of our links (`Robot::links` order).
+    bodies: Vec<RigidBodyHandle>,
+    rail: usize,
+    dof_names: Vec<String>,
+    t: f64,
+    dt: f64,
+}
+
+impl Plant {
+    /// Builds the world for a model, with the robot at the model's start configuration.
+    pub fn new(model: &Model) -> Result<Plant, PlantError> {
+        let robot = &model.robot;
+        let options = UrdfLoaderOptions {
+            make_roots_fixed: true,
+            create_colliders_from_collision_shapes: false,
+            rigid_body_blueprint: RigidBodyBuilder::dynamic().can_sleep(false),
+            squeeze_empty_fixed_links: false,
+            ..Default::default()
+        };
+        let mut loaded = UrdfRobot::from_robot(&robot.urdf, options, std::path::Path::new("."));
+
+        // our mass properties (the loader ignores the inertial frame's rotation)
+        let body_of_link: Vec<usize> = robot
+            .links
+            .iter()
+            .map(|l| {
+                loaded
+                    .links
+                    .iter()
+                    .position(|u| robot.urdf.links[u.urdf_link_index].name == l.name)
+                    .ok_or_else(|| PlantError::Build(format!("link `{}` has no rigid body", l.name)))
+            })
+            .collect::<Result<_, _>>()?;
+        for (link, &b) in robot.links.iter().zip(&body_of_link) {
+            if let Some(i) = &link.inertial {
+                let c = i.center.cast::<f32>();
+                let m = i.inertia.cast::<f32>();
+                let inertia = Matrix::from_cols_array(&[
+                    m[(0, 0)],
+                    m[(1, 0)],
+                    m[(2, 0)],
+                    m[(0, 1)],
+                    m[(1, 1)],
+                    m[(2, 1)],
+                    m[(0, 2)],
+                    m[(1, 2)],
+                    m[(2, 2)],
+                ]);
+                let props = MassProperties::with_inertia_matrix(Vector::new(c.x, c.y, c.z), i.mass as f32, inertia);
+                loaded.links[b].body.set_additional_mass_properties(props, false);
+            }
+        }
+        let joint_names: Vec<String> =
+            loaded.joints.iter().map(|j| robot.urdf.joints[j.urdf_joint_index].name.clone()).collect();
+
+        // one multibody with a fixed root
+        let mut world = PhysicsWorld::new();
+        world.gravity = Vector::new(0.0, 0.0, -9.81);
+        world.integration_parameters.dt = model.physics_step as f32;
+        world.integration_parameters.num_solver_iterations = SOLVER_SUBSTEPS;
+        world.integration_parameters.num_internal_pgs_iterations = PGS_ITERATIONS;
+        // reduced coordinates do not drift, so no position-stabilisation pass; no colliders,
+        // so no continuous collision detection
+        world.integration_parameters.num_internal_stabilization_iterations = 0;
+        world.integration_parameters.max_ccd_substeps = 0;
+        let handles = loaded.insert_using_multibody_joints(
+            &mut world.bodies,
+            &mut world.colliders,
+            &mut world.multibody_joints,
+            UrdfMultibodyOptions::DISABLE_SELF_CONTACTS,
+        );
+        let bodies: Vec<RigidBodyHandle> = body_of_link.iter().map(|&b| handles.links[b].body).collect();
+        let handle = handles
+            .joints
+            .iter()
+            .find_map(|j| j.joint)
+            .ok_or_else(|| PlantError::Build("no joint could be inserted".into()))?;
+        let (multibody, _) = world.multibody_joints.get_mut(handle).expect("just inserted");
+        multibody.forward_kinematics(&world.bodies, true);
+        if multibody.ndofs() != robot.ndofs() {
+            return Err(PlantError::Build(format!(
+                "rapier counts {} degrees of freedom, the model {}",
+                multibody.ndofs(),
+                robot.ndofs()
+            )));
+        }
+
+        // motors, limits and damping on every column
+        let mut slots = Vec::with_capacity(robot.ndofs());
+        for (d, dof) in robot.dofs.iter().enumerate() {
+            let k = joint_names
+                .iter()
+                .position(|n| *n == dof.name)
+                .ok_or_else(|| PlantError::Build(format!("joint `{}` has no multibody joint", dof.name)))?;
+            let joint_handle = handles.joints[k]
+                .joint
+                .ok_or_else(|| PlantError::Build(format!("joint `{}` would close a loop", dof.name)))?;
+            let (multibody, link_id) = world.multibody_joints.get_mut(joint_handle).expect("inserted");
+            let axis = match dof.kind {
+                JointKind::Prismatic => JointAxis::LinX,
+                _ => JointAxis::AngX,
+            };
+            let link = multibody.link_mut(link_id).expect("a link of this multibody");
+            let assembly = link.assembly_id();
+            let data = &mut link.joint.data;
+            if d == robot.rail && model.mode == Mode::Mode1 {
+                // mode 1: the rail is locked where it starts
+                let at = model.initial[d] as f32;
+                data.set_limits(axis, [at, at]);
+            } else {
+                data.set_limits(axis, [bound(dof.limits.lower), bound(dof.limits.upper)]);
+            }
+            data.set_motor_model(axis, MotorModel::AccelerationBased);
+            data.set_motor_max_force(axis, dof.limits.effort as f32);
+            if d == robot.rail {
+                let (stiffness, damping) = RAIL_SERVO;
+                data.set_motor(axis, model.initial[d] as f32, 0.0, stiffness, damping);
+            } else {
+                data.set_motor_velocity(axis, 0.0, VELOCITY_SERVO_GAIN);
+            }
+            let joint = &robot.joints[dof.joint];
+            multibody.damping_mut()[assembly] = joint.damping as f32;
+            multibody.frictions_mut()[assembly] = joint.friction as f32;
+            slots.push(DofSlot { link: link_id, axis, assembly });
+        }
+
+        // the start configuration
+        let (multibody, _) = world.multibody_joints.get_mut(handle).expect("inserted");
+        let mut displacement = vec![0.0f32; multibody.ndofs()];
+        for (slot, &q) in slots.iter().zip(&model.initial) {
+            displacement[slot.assembly] = q as f32;
+        }
+        multibody.apply_displacements(&displacement);
+        multibody.forward_kinematics(&world.bodies, false);
+        multibody.update_rigid_bodies(&mut world.bodies, true);
+
+        Ok(Plant {
+            world,
+            handle,
+            slots,
+            bodies,
+            rail: robot.rail,
+            dof_names: robot.dofs.iter().map(|d| d.name.clone()).collect(),
+            t: 0.0,
+            dt: model.physics_step,
+        })
+    }
+
+    fn multibody(&self) -> &Multibody {
+        self.world.multibody_joints.get(self.handle).expect("the robot's multibody").0
+    }
+
+    /// The measured joint state.
+    pub fn read(&self) -> JointState {
+        let mb = self.multibody();
+        let velocity = mb.generalized_velocity();
+        let mut q = Vec::with_capacity(self.slots.len());
+        let mut q_dot = Vec::with_capacity(self.slots.len());
+        for slot in &self.slots {
+            let link = mb.link(slot.link).expect("a link of this multibody");
+            q.push(link.joint().coords()[slot.axis as usize] as f64);
+            q_dot.push(velocity[slot.assembly] as f64);
+        }
+        JointState { t: self.t, q, q_dot }
+    }
+
+    /// Sets the drives' targets, held until the next call.
+    pub fn apply(&mut self, command: &Command) {
+        let (mb, _) = self.world.multibody_joints.get_mut(self.handle).expect("the robot's multibody");
+        for (d, slot) in self.slots.iter().enumerate() {
+            let data = &mut mb.link_mut(slot.link).expect("a link").joint.data;
+            if d == self.rail {
+                let (stiffness, damping) = RAIL_SERVO;
+                data.set_motor(slot.axis, command.rail_position as f32, command.q_dot[d] as f32, stiffness, damping);
+            } else {
+                data.set_motor_velocity(slot.axis, command.q_dot[d] as f32, VELOCITY_SERVO_GAIN);
+            }
+        }
+    }
+
+    /// Sets the rail servo's setpoint (its feed, between control steps).
+    pub fn drive_rail(&mut self, position: f64, velocity: f64) {
+        let slot = self.slots[self.rail];
+        let (mb, _) = self.world.multibody_joints.get_mut(self.handle).expect("the robot's multibody");
+        let (stiffness, damping) = RAIL_SERVO;
+        mb.link_mut(slot.link).expect("a link").joint.data.set_motor(
+            slot.axis,
+            position as f32,
+            velocity as f32,
+            stiffness,
+            damping,
+        );
+    }
+
+    /// Advances the physics by one step.
+    pub fn step(&mut self) -> Result<(), PlantError> {
+        self.world.step();
+        self.t += self.dt;
+        let quarantined = self.world.quarantine().bodies().len();
+        if quarantined > 0 {
+            return Err(PlantError::Quarantined(quarantined));
+        }
+        let mb = self.multibody();
+        let velocity = mb.generalized_velocity();
+        for (slot, name) in self.slots.iter().zip(&self.dof_names) {
+            let q = mb.link(slot.link).expect("a link").joint().coords()[slot.axis as usize];
+            for value in [q, velocity[slot.assembly]] {
+                if !value.is_finite() {
+                    return Err(PlantError::NonFinite { joint: name.clone(), value: value as f64 });
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Simulated time, s.
+    pub fn time(&self) -> f64 {
+        self.t
+    }
+
+    /// The pose of every link in the root frame (`Robot::links` order), in f64.
+    pub fn link_poses(&self) -> Vec<Pose> {
+        self.bodies.iter().map(|&b| pose_to_f64(self.world.bodies[b].position())).collect()
+    }
+
+    /// The pose of one link (`Robot::links` index).
+    pub fn link_pose(&self, link: usize) -> Pose {
+        pose_to_f64(self.world.bodies[self.bodies[link]].position())
+    }
+}
+
+/// A rapier (f32, glam) pose as an f64 nalgebra pose.
+pub fn pose_to_f64(pose: &rapier3d::math::Pose) -> Pose {
+    let t = pose.translation;
+    let r = pose.rotation;
+    let q = rapier3d::na::UnitQuaternion::from_quaternion(rapier3d::na::Quaternion::new(
+        r.w as f64, r.x as f64, r.y as f64, r.z as f64,
+    ));
+    Pose::from_parts(rapier3d::na::Translation3::new(t.x as f64, t.y as f64, t.z as f64), q.to_rotation_matrix())
+}
+
+/// A limit as rapier takes it: a lifted (infinite) bound becomes a far one.
+fn bound(v: f64) -> f32 {
+    (v as f32).clamp(-1e6, 1e6)
+}

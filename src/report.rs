@@ -1,0 +1,172 @@
+//! `Run` + `Summary` ⇒ files: timeseries.csv, summary.json and the paper's Figures
+//! 12–16 as SVG, written into a staging folder (see `output`).
+
+use std::fmt::Write as _;
+
+use crate::model::Model;
+use crate::output::{OutputError, Staging};
+use crate::plot::{Panel, PlotError, Series, panels_svg, paths_3d_svg};
+use crate::sim::Run;
+use crate::summary::{CONVERGENCE_THRESHOLD_M, Summary};
+
+/// A report that could not be written.
+#[derive(Debug, thiserror::Error)]
+pub enum ReportError {
+    #[error(transparent)]
+    Output(#[from] OutputError),
+    #[error(transparent)]
+    Plot(#[from] PlotError),
+    #[error("summary.json: {0}")]
+    Json(#[from] serde_json::Error),
+}
+
+/// Bytes a run's outputs take, roughly, for the disk check before it starts.
+pub fn expected_size(model: &Model) -> usize {
+    let columns = 3 * model.robot.ndofs() + 24;
+    model.control_steps * columns * 24 + 600_000
+}
+
+/// The time series, one row a control step.
+pub fn timeseries_csv(model: &Model, run: &Run) -> String {
+    let names: Vec<&str> = model.robot.dofs.iter().map(|d| d.name.as_str()).collect();
+    let mut out = String::with_capacity(run.samples.len() * 64 * names.len());
+    out.push_str("step,t");
+    for prefix in ["q_desired", "q", "q_dot_command"] {
+        for name in &names {
+            let _ = write!(out, ",{prefix}.{name}");
+        }
+    }
+    out.push_str(",x_rd.x,x_rd.y,x_rd.z,x_r.x,x_r.y,x_r.z,error_norm_m,rotation_error_rad");
+    out.push_str(",min_singular_value,rate_scale");
+    out.push_str(",head_left.x,head_left.y,head_left.z,head_right.x,head_right.y,head_right.z\n");
+    for s in &run.samples {
+        let _ = write!(out, "{},{}", s.step, s.t);
+        for values in [&s.q_desired, &s.q, &s.q_dot_command] {
+            for v in values.iter() {
+                let _ = write!(out, ",{v}");
+            }
+        }
+        let rotation = (s.error[3].powi(2) + s.error[4].powi(2) + s.error[5].powi(2)).sqrt();
+        for v in s.relative_desired.iter().chain(&s.relative_measured) {
+            let _ = write!(out, ",{v}");
+        }
+        let _ = write!(out, ",{},{},{},{}", s.position_error, rotation, s.min_singular_value, s.rate_scale);
+        for v in s.heads.iter().flatten() {
+            let _ = write!(out, ",{v}");
+        }
+        out.push('\n');
+    }
+    out
+}
+
+/// The paper's Figures 12–16 for this run: (file name, SVG).
+pub fn figures(model: &Model, run: &Run) -> Result<Vec<(String, String)>, PlotError> {
+    let robot = &model.robot;
+    let samples = &run.samples;
+    let steps = |f: &dyn Fn(&crate::sim::Sample) -> f64| -> Vec<(f64, f64)> {
+        samples.iter().map(|s| (s.step as f64, f(s))).collect()
+    };
+    let unit = |d: usize| match robot.dofs[d].kind {
+        crate::robot::JointKind::Prismatic => ("m", "m/s"),
+        _ => ("rad", "rad/s"),
+    };
+    let mut figures = Vec::new();
+
+    // Figure 12: the controlled joint rates
+    let rates: Vec<Panel> = (0..robot.ndofs())
+        .map(|d| Panel {
+            title: robot.dofs[d].name.clone(),
+            x_label: "control step".into(),
+            y_label: unit(d).1.into(),
+            series: vec![Series::new("commanded", steps(&|s| s.q_dot_command[d]))],
+            ..Panel::default()
+        })
+        .collect();
+    figures.push((
+        "fig12_joint_rates.svg".into(),
+        panels_svg("Joint rates commanded by the controller (Fig. 12)", &rates, 2)?,
+    ));
+
+    // Figure 13: joints desired and measured
+    let joints: Vec<Panel> = (0..robot.ndofs())
+        .map(|d| Panel {
+            title: robot.dofs[d].name.clone(),
+            x_label: "control step".into(),
+            y_label: unit(d).0.into(),
+            series: vec![
+                Series::new("desired", steps(&|s| s.q_desired[d])),
+                Series::new("measured", steps(&|s| s.q[d])),
+            ],
+            ..Panel::default()
+        })
+        .collect();
+    figures.push(("fig13_joints.svg".into(), panels_svg("Joint angles and lengths (Fig. 13)", &joints, 2)?));
+
+    // Figure 14: relative position, desired and measured
+    let axes = ["x", "y", "z"];
+    let relative: Vec<Panel> = (0..3)
+        .map(|i| Panel {
+            title: format!("relative position {}", axes[i]),
+            x_label: "control step".into(),
+            y_label: "m".into(),
+            series: vec![
+                Series::new("desired X_Rd", steps(&|s| s.relative_desired[i])),
+                Series::new("measured X_R", steps(&|s| s.relative_measured[i])),
+            ],
+            ..Panel::default()
+        })
+        .collect();
+    figures.push((
+        "fig14_relative_position.svg".into(),
+        panels_svg(
+            "Convergence of the relative position, right head in the left head's frame (Fig. 14)",
+            &relative,
+            3,
+        )?,
+    ));
+
+    // Figure 15: the relative position error
+    let error = Panel {
+        title: "e = X_Rd - X_R".into(),
+        x_label: "control step".into(),
+        y_label: "m".into(),
+        series: vec![
+            Series::new("e_x", steps(&|s| s.error[0])),
+            Series::new("e_y", steps(&|s| s.error[1])),
+            Series::new("e_z", steps(&|s| s.error[2])),
+            Series::new("|e_p|", steps(&|s| s.position_error)),
+        ],
+        levels: vec![
+            (format!("+{CONVERGENCE_THRESHOLD_M} m"), CONVERGENCE_THRESHOLD_M),
+            (format!("-{CONVERGENCE_THRESHOLD_M} m"), -CONVERGENCE_THRESHOLD_M),
+        ],
+        ..Panel::default()
+    };
+    figures.push(("fig15_relative_error.svg".into(), panels_svg("Relative position error (Fig. 15)", &[error], 1)?));
+
+    // Figure 16: both heads' paths
+    let path = |arm: usize, desired: bool| -> Vec<[f64; 3]> {
+        samples.iter().map(|s| if desired { s.heads_desired[arm] } else { s.heads[arm] }).collect()
+    };
+    let paths = vec![
+        ("left head, desired".to_string(), path(0, true)),
+        ("left head, measured".to_string(), path(0, false)),
+        ("right head, desired".to_string(), path(1, true)),
+        ("right head, measured".to_string(), path(1, false)),
+    ];
+    figures
+        .push(("fig16_head_paths.svg".into(), paths_3d_svg("Cutter-head paths in the root frame (Fig. 16)", &paths)?));
+    Ok(figures)
+}
+
+/// Writes the run's files into `staging`.
+pub fn write(model: &Model, run: &Run, summary: &Summary, staging: &Staging) -> Result<(), ReportError> {
+    staging.write("timeseries.csv", timeseries_csv(model, run).as_bytes())?;
+    for (name, svg) in figures(model, run)? {
+        staging.write(&name, svg.as_bytes())?;
+    }
+    let mut json = serde_json::to_string_pretty(summary)?;
+    json.push('\n');
+    staging.write("summary.json", json.as_bytes())?;
+    Ok(())
+}

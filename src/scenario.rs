@@ -1,0 +1,603 @@
+//! RON file (+ `--set path=value`) ⇒ `Scenario`: the plain description of one run.
+//!
+//! Every field has a default (given in its doc comment, with its unit and the paper's
+//! symbol where there is one); unknown fields are rejected with their line and column.
+//! Relative paths are resolved next to the scenario file. `--set` overrides any field
+//! by its dotted path (`controller.gains.2=0.1`, `mode=Mode1`, `laneway.width=12`);
+//! the sweep files use the same paths. Checking that the values make sense is
+//! `Model::build`'s job; this module only reads.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::ScenarioError;
+
+/// The paper's K1 = diag(0.08, 0.068, 0.083, 0.07, 0.065, 0.08) (Sec. 5.3).
+pub const PAPER_GAINS: [f64; 6] = [0.08, 0.068, 0.083, 0.07, 0.065, 0.08];
+
+/// The default start (q2, q3, a3, q5, q6, a6): inside every limit of `urdf/dacr.urdf`,
+/// and 5.78 m = |[4, 3, −2.9]| of relative-position error from the first point of Table 2.
+pub const DEFAULT_START: [f64; 6] = [-0.5225, 0.6989, 4.6139, 0.5225, 0.6989, 4.6139];
+
+/// One run of the co-simulation, as read from a scenario file.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Scenario {
+    /// Name of the run, used for the default output folder (default: the file's stem).
+    pub name: Option<String>,
+    /// The robot: its URDF, the names that tie it to the DACR shape, limit overrides.
+    pub robot: RobotSpec,
+    /// `Mode1` (rail locked) or `Mode2` (rail advancing at `rail_speed`) (default: `Mode2`).
+    pub mode: Mode,
+    /// Rail speed V, m/s, used in mode 2 (default: 0.02; paper symbol V).
+    pub rail_speed: f64,
+    /// The planned path (default: the paper's S-shaped cycle of Table 2).
+    pub trajectory: TrajectorySpec,
+    /// Delay before each arm starts along its path, s (default: 0 and 0).
+    pub start_offsets: StartOffsets,
+    /// The configuration the physics starts from.
+    pub initial: InitialSpec,
+    /// The relative-kinematics controller of Eq. (10).
+    pub controller: ControllerSpec,
+    /// Control steps per second, Hz (default: 10, the paper's).
+    pub control_rate: f64,
+    /// Physics time step, s; it must divide the control period and be at most 0.01
+    /// (default: 0.01).
+    pub physics_step: f64,
+    /// Simulated time, s (default: the trajectory's duration plus the larger start offset).
+    pub duration: Option<f64>,
+    /// The laneway the arms work in, for the wall checks (default: none).
+    pub laneway: Option<LanewaySpec>,
+    /// Clearances below which the monitor reports a proximity event.
+    pub clearance: ClearanceSpec,
+    /// Output folder (default: `out/<name>` in the current folder).
+    pub output: Option<PathBuf>,
+}
+
+impl Default for Scenario {
+    fn default() -> Self {
+        Scenario {
+            name: None,
+            robot: RobotSpec::default(),
+            mode: Mode::Mode2,
+            rail_speed: 0.02,
+            trajectory: TrajectorySpec::default(),
+            start_offsets: StartOffsets::default(),
+            initial: InitialSpec::default(),
+            controller: ControllerSpec::default(),
+            control_rate: 10.0,
+            physics_step: 0.01,
+            duration: None,
+            laneway: None,
+            clearance: ClearanceSpec::default(),
+            output: None,
+        }
+    }
+}
+
+/// The robot of a scenario.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RobotSpec {
+    /// URDF file, relative to the scenario file (default: none, the built-in copy of
+    /// `urdf/dacr.urdf`).
+    pub urdf: Option<PathBuf>,
+    /// The prismatic joint carrying both arms (default: `rail`).
+    pub rail: String,
+    /// The left cutter-head link (default: `left_cutter`).
+    pub left_tip: String,
+    /// The right cutter-head link (default: `right_cutter`).
+    pub right_tip: String,
+    /// Position limits that replace the URDF's, by joint name, m or rad (default: none).
+    /// A bound left out is lifted: `"left_yaw": ()` frees the joint entirely, as the
+    /// paper does for some tests.
+    pub joint_limits: BTreeMap<String, RangeSpec>,
+}
+
+impl Default for RobotSpec {
+    fn default() -> Self {
+        let names = crate::robot::RobotNames::default();
+        RobotSpec {
+            urdf: None,
+            rail: names.rail,
+            left_tip: names.left_tip,
+            right_tip: names.right_tip,
+            joint_limits: BTreeMap::new(),
+        }
+    }
+}
+
+/// A closed interval; a bound that is `None` is absent (unbounded).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RangeSpec {
+    pub lower: Option<f64>,
+    pub upper: Option<f64>,
+}
+
+/// The two working modes of the paper (Sec. 5).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Mode {
+    /// Mode 1: the rail is locked where it starts.
+    Mode1,
+    /// Mode 2: the rail advances at `rail_speed` while the arms cut.
+    Mode2,
+}
+
+/// The planned path of both arms.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum TrajectorySpec {
+    /// Points in joint space, quintic per joint with zero velocity and acceleration at
+    /// every point (Sec. 5.2).
+    JointPoints {
+        /// The arm joints at each point, in column order without the rail: (q2, q3, a3,
+        /// q5, q6, a6) for `urdf/dacr.urdf` (m, rad).
+        points: Vec<Vec<f64>>,
+        /// Control steps on each segment (one fewer than points).
+        segment_steps: Vec<u32>,
+        /// Add the paper's virtual-link yaw turn −atan(s / L1) to both yaw references as
+        /// the rail advances (its mode-2 model; see the README) (default: false).
+        #[serde(default)]
+        paper_virtual_link: bool,
+    },
+    /// A closed curve in Cartesian space for each head, in the base frame B (which moves
+    /// with the rail), through one arm's closed-form inverse kinematics (Sec. 5.1).
+    Cartesian { left: Curve, right: Curve },
+}
+
+impl Default for TrajectorySpec {
+    /// The paper's Table 2: 8 points, 100 control steps along x and 20 along z.
+    fn default() -> Self {
+        use std::f64::consts::{FRAC_PI_2, PI};
+        let (p3, p9) = (PI / 3.0, PI / 9.0);
+        let points = [
+            [0.0, p3, 4.88, 0.0, p3, 4.88],
+            [-FRAC_PI_2, p3, 4.08, FRAC_PI_2, p3, 4.08],
+            [-FRAC_PI_2, 2.0 * p9, 4.08, FRAC_PI_2, 2.0 * p9, 4.08],
+            [0.0, 2.0 * p9, 4.88, 0.0, 2.0 * p9, 4.88],
+            [0.0, p9, 4.88, 0.0, p9, 4.88],
+            [-FRAC_PI_2, p9, 4.08, FRAC_PI_2, p9, 4.08],
+            [-FRAC_PI_2, 0.0, 4.08, FRAC_PI_2, 0.0, 4.08],
+            [0.0, 0.0, 4.88, 0.0, 0.0, 4.88],
+        ];
+        TrajectorySpec::JointPoints {
+            points: points.iter().map(|p| p.to_vec()).collect(),
+            segment_steps: vec![100, 20, 100, 20, 100, 20, 100],
+            paper_virtual_link: false,
+        }
+    }
+}
+
+/// A closed curve for one head, in a plane x = const of the base frame B, repeated with
+/// its period.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum Curve {
+    /// y = y0 + r cos(2π t / T), z = z0 + r sin(2π t / T), at x.
+    Circle { x: f64, center: (f64, f64), radius: f64, period: f64 },
+    /// Corner (y0, z1) → (y1, z1) → (y1, z0) → (y0, z0) → back, each side in a quarter
+    /// of the period, at x.
+    Rectangle { x: f64, y: (f64, f64), z: (f64, f64), period: f64 },
+}
+
+/// Start offsets of the two arms along their paths, s.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct StartOffsets {
+    /// The left arm holds its first point this long (default: 0).
+    pub left: f64,
+    /// The right arm holds its first point this long (default: 0).
+    pub right: f64,
+}
+
+/// Where the physics starts.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct InitialSpec {
+    /// Rail position s, m (default: 0).
+    pub rail: f64,
+    /// Arm joints in column order without the rail; `None` starts on the path's first
+    /// point (default: (−0.5225, 0.6989, 4.6139, 0.5225, 0.6989, 4.6139), see the README).
+    pub joints: Option<Vec<f64>>,
+}
+
+impl Default for InitialSpec {
+    fn default() -> Self {
+        InitialSpec { rail: 0.0, joints: Some(DEFAULT_START.to_vec()) }
+    }
+}
+
+/// Settings of the controller of Eq. (10).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ControllerSpec {
+    /// K1, one gain per component of the relative pose error (x, y, z, and the three of
+    /// the rotation vector), applied per control step: e shrinks by (1 − K1) a step
+    /// (default: the paper's 0.08, 0.068, 0.083, 0.07, 0.065, 0.08).
+    pub gains: Vec<f64>,
+    /// The null-space term q̇_N (default: `TrackPlan`).
+    pub null_space: NullSpace,
+    /// K_N of `TrackPlan`, 1/s (default: 1).
+    pub null_space_gain: f64,
+    /// λ of the damped pseudo-inverse J_R⁺ (default: 0.05).
+    pub damping: f64,
+    /// Where J_R is evaluated within a control period (default: `Midpoint`).
+    pub jacobian_at: JacobianAt,
+}
+
+impl Default for ControllerSpec {
+    fn default() -> Self {
+        ControllerSpec {
+            gains: PAPER_GAINS.to_vec(),
+            null_space: NullSpace::TrackPlan,
+            null_space_gain: 1.0,
+            damping: 0.05,
+            jacobian_at: JacobianAt::Midpoint,
+        }
+    }
+}
+
+/// The null-space term of Eq. (10).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum NullSpace {
+    /// q̇_N = q̇_d + K_N (q_d − q): the joints follow the planned path wherever the
+    /// relative task leaves them free.
+    TrackPlan,
+    /// q̇_N = 0: the paper's minimum-norm solution.
+    MinimumNorm,
+}
+
+/// Where the relative Jacobian of Eq. (10) is evaluated in each control period.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum JacobianAt {
+    /// At the measured configuration (the plain Euler form of Eq. 10).
+    Start,
+    /// At the configuration predicted for the middle of the period (second order).
+    Midpoint,
+}
+
+/// The laneway's cross-section, constant along the rail (x).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LanewaySpec {
+    /// `Rectangular`, or `Arched` with a circular arch on top (default: `Rectangular`).
+    pub shape: SectionShape,
+    /// Distance between the side walls, m (default: 16).
+    pub width: f64,
+    /// Height of the side walls above the floor, m (default: 8).
+    pub wall_height: f64,
+    /// Rise of the arch above the top of the side walls, m; `Arched` only (default: 0).
+    pub arch_rise: f64,
+    /// Height of the floor in the root frame, m (default: −1.9, the underside of the rail).
+    pub floor: f64,
+    /// Lateral position of the laneway's centre line, m (default: 0, on the rail).
+    pub center_y: f64,
+    /// The rock face as the plane x = face, m (default: none).
+    pub face: Option<f64>,
+}
+
+impl Default for LanewaySpec {
+    fn default() -> Self {
+        LanewaySpec {
+            shape: SectionShape::Rectangular,
+            width: 16.0,
+            wall_height: 8.0,
+            arch_rise: 0.0,
+            floor: -1.9,
+            center_y: 0.0,
+            face: None,
+        }
+    }
+}
+
+/// The shape of a laneway cross-section.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum SectionShape {
+    Rectangular,
+    Arched,
+}
+
+/// Clearances of the proximity monitor, m.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ClearanceSpec {
+    /// Between a left-arm and a right-arm link (default: 0.2).
+    pub arm_arm: f64,
+    /// Between an arm link and a laneway surface (default: 0.1).
+    pub arm_wall: f64,
+}
+
+impl Default for ClearanceSpec {
+    fn default() -> Self {
+        ClearanceSpec { arm_arm: 0.2, arm_wall: 0.1 }
+    }
+}
+
+/// A scenario with the file it came from.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ScenarioFile {
+    /// The file (as given, for messages).
+    pub file: PathBuf,
+    pub scenario: Scenario,
+}
+
+impl Scenario {
+    /// Reads a scenario file, applies `--set` overrides and resolves relative paths.
+    pub fn load(file: &Path, overrides: &[String]) -> Result<ScenarioFile, ScenarioError> {
+        let text =
+            std::fs::read_to_string(file).map_err(|source| ScenarioError::Io { file: file.to_path_buf(), source })?;
+        Scenario::from_ron_str(&text, file, overrides)
+    }
+
+    /// Parses scenario text; `file` locates relative paths and names the file in messages.
+    pub fn from_ron_str(text: &str, file: &Path, overrides: &[String]) -> Result<ScenarioFile, ScenarioError> {
+        let options = ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME);
+        let mut scenario: Scenario = options.from_str(text).map_err(|e| ScenarioError::Syntax {
+            file: file.to_path_buf(),
+            line: e.span.start.line,
+            column: e.span.start.col,
+            message: e.code.to_string(),
+        })?;
+        if let Some((field, value)) = first_non_finite(&scenario) {
+            return Err(ScenarioError::Invalid {
+                file: file.to_path_buf(),
+                field,
+                problem: format!("{value} is not a finite number"),
+            });
+        }
+        if !overrides.is_empty() {
+            scenario = scenario.with_overrides(overrides).map_err(|(path, message)| ScenarioError::Override {
+                file: file.to_path_buf(),
+                path,
+                message,
+            })?;
+        }
+        if scenario.name.is_none() {
+            scenario.name = Some(file.file_stem().map_or("scenario".into(), |s| s.to_string_lossy().into_owned()));
+        }
+        let folder = file.parent().unwrap_or(Path::new(""));
+        if let Some(urdf) = &scenario.robot.urdf
+            && urdf.is_relative()
+        {
+            scenario.robot.urdf = Some(folder.join(urdf));
+        }
+        Ok(ScenarioFile { file: file.to_path_buf(), scenario })
+    }
+
+    /// This scenario with `path=value` overrides applied in order; an error is (path,
+    /// reason). Each override is checked against the schema before the next is applied,
+    /// so `laneway=(width: 12)` followed by `laneway.face=7` works.
+    pub fn with_overrides(&self, overrides: &[String]) -> Result<Scenario, (String, String)> {
+        let mut scenario = self.clone();
+        for item in overrides {
+            let (path, value) = item
+                .split_once('=')
+                .ok_or_else(|| (item.clone(), "expected PATH=VALUE, e.g. controller.damping=0.1".to_string()))?;
+            let (path, value) = (path.trim(), value.trim());
+            let value = parse_value(value).map_err(|reason| (path.to_string(), reason))?;
+            scenario = scenario.with_value(path, value)?;
+        }
+        Ok(scenario)
+    }
+
+    /// This scenario with the value at one dotted path replaced.
+    pub fn with_value(&self, path: &str, value: serde_json::Value) -> Result<Scenario, (String, String)> {
+        let mut tree = serde_json::to_value(self).map_err(|e| (path.to_string(), e.to_string()))?;
+        set_path(&mut tree, path, value).map_err(|reason| (path.to_string(), reason))?;
+        serde_path_to_error::deserialize(tree).map_err(|e| {
+            let at = e.path().to_string();
+            let reason = e.into_inner().to_string();
+            (path.to_string(), if at == "." || at == path { reason } else { format!("{reason} (at {at})") })
+        })
+    }
+}
+
+/// Parses the VALUE of `--set PATH=VALUE` as RON; a bare word is a string (so
+/// `mode=Mode1` works), and a non-finite number is refused.
+pub fn parse_value(text: &str) -> Result<serde_json::Value, String> {
+    let options = ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME);
+    let parsed: Result<ron::Value, _> = options.from_str(text);
+    let value = match parsed {
+        Ok(ron::Value::Unit) | Err(_) if is_word(text) => return Ok(serde_json::Value::String(text.to_string())),
+        Ok(value) => value,
+        Err(e) => return Err(format!("`{text}` is not a RON value: {}", e.code)),
+    };
+    let json = serde_json::to_value(&value).map_err(|_| format!("`{text}` holds a number that is not finite"))?;
+    if contains_null_from_number(&value) {
+        return Err(format!("`{text}` holds a number that is not finite"));
+    }
+    Ok(json)
+}
+
+/// The dotted path and value of the first NaN or infinite number in a scenario.
+pub fn first_non_finite(scenario: &Scenario) -> Option<(String, f64)> {
+    let text = ron::to_string(scenario).ok()?;
+    let value: ron::Value = ron::from_str(&text).ok()?;
+    fn walk(value: &ron::Value, path: &mut Vec<String>) -> Option<(String, f64)> {
+        match value {
+            ron::Value::Number(n) if !n.into_f64().is_finite() => Some((path.join("."), n.into_f64())),
+            ron::Value::Seq(items) => items.iter().enumerate().find_map(|(i, v)| {
+                path.push(i.to_string());
+                let found = walk(v, path);
+                path.pop();
+                found
+            }),
+            ron::Value::Map(map) => map.iter().find_map(|(k, v)| {
+                path.push(match k {
+                    ron::Value::String(s) => s.clone(),
+                    other => format!("{other:?}"),
+                });
+                let found = walk(v, path);
+                path.pop();
+                found
+            }),
+            ron::Value::Option(Some(inner)) => walk(inner, path),
+            _ => None,
+        }
+    }
+    walk(&value, &mut Vec::new())
+}
+
+fn is_word(text: &str) -> bool {
+    !text.is_empty()
+        && text.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
+        && !text.starts_with(|c: char| c.is_ascii_digit())
+}
+
+fn contains_null_from_number(value: &ron::Value) -> bool {
+    match value {
+        ron::Value::Number(n) => !n.into_f64().is_finite(),
+        ron::Value::Seq(items) => items.iter().any(contains_null_from_number),
+        ron::Value::Map(map) => map.iter().any(|(k, v)| contains_null_from_number(k) || contains_null_from_number(v)),
+        ron::Value::Option(Some(inner)) => contains_null_from_number(inner),
+        _ => false,
+    }
+}
+
+/// Replaces the value at a dotted path (`a.b.3.c`; `a.b[3]` also works). The path must
+/// exist; a single-key object whose key is a variant name (an enum with data) is
+/// stepped into without naming it.
+pub fn set_path(tree: &mut serde_json::Value, path: &str, value: serde_json::Value) -> Result<(), String> {
+    let normalised = path.replace('[', ".").replace(']', "");
+    let parts: Vec<&str> = normalised.split('.').filter(|p| !p.is_empty()).collect();
+    if parts.is_empty() {
+        return Err("the path is empty".into());
+    }
+    let mut node = tree;
+    let mut walked = String::new();
+    for (i, part) in parts.iter().enumerate() {
+        node = step_into_variant(node, part);
+        let last = i + 1 == parts.len();
+        let next = match node {
+            serde_json::Value::Object(map) => {
+                if !map.contains_key(*part) {
+                    let known: Vec<&str> = map.keys().map(String::as_str).collect();
+                    let place = if walked.is_empty() { "the scenario".to_string() } else { format!("`{walked}`") };
+                    return Err(format!("{place} has no field `{part}` (fields: {})", known.join(", ")));
+                }
+                map.get_mut(*part).expect("checked")
+            }
+            serde_json::Value::Array(items) => {
+                let index: usize =
+                    part.parse().map_err(|_| format!("`{walked}` is a list; `{part}` is not an index"))?;
+                let len = items.len();
+                items
+                    .get_mut(index)
+                    .ok_or_else(|| format!("`{walked}` has {len} items; index {index} is past its end"))?
+            }
+            serde_json::Value::Null => {
+                return Err(format!(
+                    "`{walked}` is not set (None), so it has no `{part}`; set `{walked}` as a whole first"
+                ));
+            }
+            _ => return Err(format!("`{walked}` is a single value; it has no `{part}`")),
+        };
+        if !walked.is_empty() {
+            walked.push('.');
+        }
+        walked.push_str(part);
+        if last {
+            *next = value;
+            return Ok(());
+        }
+        node = next;
+    }
+    unreachable!("the loop returns at the last part")
+}
+
+/// Steps into `{"Variant": {...}}` when `part` is not the variant's name.
+fn step_into_variant<'a>(node: &'a mut serde_json::Value, part: &str) -> &'a mut serde_json::Value {
+    let is_variant = match &*node {
+        serde_json::Value::Object(map) => {
+            map.len() == 1
+                && map.keys().next().is_some_and(|k| k.starts_with(|c: char| c.is_ascii_uppercase()) && k != part)
+                && map.values().next().is_some_and(|v| v.is_object())
+        }
+        _ => false,
+    };
+    if is_variant { node.as_object_mut().expect("checked").values_mut().next().expect("one entry") } else { node }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(text: &str) -> Result<Scenario, ScenarioError> {
+        Scenario::from_ron_str(text, Path::new("test.ron"), &[]).map(|f| f.scenario)
+    }
+
+    #[test]
+    fn an_empty_scenario_is_the_papers_mode_2_run() {
+        let s = parse("()").unwrap();
+        assert_eq!(s.mode, Mode::Mode2);
+        assert_eq!(s.rail_speed, 0.02);
+        assert_eq!(s.controller.gains, PAPER_GAINS.to_vec());
+        assert_eq!(s.name.as_deref(), Some("test"));
+        let TrajectorySpec::JointPoints { points, segment_steps, .. } = &s.trajectory else { panic!() };
+        assert_eq!(points.len(), 8);
+        assert_eq!(segment_steps.iter().sum::<u32>(), 460);
+    }
+
+    #[test]
+    fn an_unknown_field_is_rejected_with_its_line() {
+        let error = parse("(\n  mode: Mode1,\n  rail_sped: 0.03,\n)").unwrap_err();
+        let message = error.to_string();
+        assert!(message.contains("test.ron:3:"), "{message}");
+        assert!(message.contains("rail_sped"), "{message}");
+    }
+
+    #[test]
+    fn overrides_reach_nested_fields_list_items_and_variants() {
+        let base = Scenario::default();
+        let s = base
+            .with_overrides(&[
+                "controller.gains.2=0.5".into(),
+                "mode=Mode1".into(),
+                "trajectory.segment_steps[0]=50".into(),
+                "laneway=(width: 12.0)".into(),
+                "laneway.face=7.5".into(),
+            ])
+            .unwrap();
+        assert_eq!(s.controller.gains[2], 0.5);
+        assert_eq!(s.mode, Mode::Mode1);
+        let TrajectorySpec::JointPoints { segment_steps, .. } = &s.trajectory else { panic!() };
+        assert_eq!(segment_steps[0], 50);
+        let laneway = s.laneway.unwrap();
+        assert_eq!((laneway.width, laneway.face), (12.0, Some(7.5)));
+        assert_eq!(laneway.wall_height, LanewaySpec::default().wall_height);
+    }
+
+    #[test]
+    fn an_override_of_a_missing_path_or_the_wrong_type_names_the_path() {
+        let base = Scenario::default();
+        let (path, reason) = base.with_overrides(&["controller.gainz=1".into()]).unwrap_err();
+        assert_eq!(path, "controller.gainz");
+        assert!(reason.contains("no field `gainz`") && reason.contains("gains"), "{reason}");
+        let (path, reason) = base.with_overrides(&["rail_speed=fast".into()]).unwrap_err();
+        assert_eq!(path, "rail_speed");
+        assert!(reason.contains("expected f64"), "{reason}");
+        let (_, reason) = base.with_overrides(&["duration=inf".into()]).unwrap_err();
+        assert!(reason.contains("not finite"), "{reason}");
+        let (_, reason) = base.with_overrides(&["laneway.width=3".into()]).unwrap_err();
+        assert!(reason.contains("not set"), "{reason}");
+    }
+
+    #[test]
+    fn a_non_finite_number_in_the_file_is_named_by_its_path() {
+        let error = parse("(controller: (gains: [0.1, 0.1, NaN, 0.1, 0.1, 0.1]))").unwrap_err();
+        let message = error.to_string();
+        assert!(message.contains("controller.gains.2") && message.contains("NaN"), "{message}");
+        let error = parse("(robot: (joint_limits: {\"left_yaw\": (lower: -inf)}))").unwrap_err();
+        assert!(error.to_string().contains("joint_limits.left_yaw.lower"), "{error}");
+    }
+
+    #[test]
+    fn a_relative_urdf_path_is_resolved_next_to_the_scenario() {
+        let f =
+            Scenario::from_ron_str("(robot: (urdf: \"../urdf/x.urdf\"))", Path::new("scenarios/a.ron"), &[]).unwrap();
+        assert_eq!(f.scenario.robot.urdf.unwrap(), Path::new("scenarios/../urdf/x.urdf"));
+    }
+}

@@ -1,0 +1,133 @@
+//! `Model` ⇒ `Run`: the simulation loop.
+//!
+//! Every control step: read the plant → control (Eq. 10) → set the drives → step the
+//! physics `substeps` times, the rail servo following its feed → record. The command
+//! is held over the period (zero-order hold); the controller sees only what the
+//! physics measured. A failure (the physics diverging, the controller unable to
+//! solve) ends the run but keeps every sample taken so far.
+
+use crate::controller::{self, ControlStep};
+use crate::kinematics::head_poses;
+use crate::model::Model;
+use crate::plant::{Plant, PlantError};
+
+/// What the loop recorded at one control step.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Sample {
+    /// Control step index.
+    pub step: usize,
+    /// Time, s.
+    pub t: f64,
+    /// Measured joints, column order.
+    pub q: Vec<f64>,
+    /// Measured joint rates.
+    pub q_dot: Vec<f64>,
+    /// Planned joints.
+    pub q_desired: Vec<f64>,
+    /// Commanded joint rates (held over the coming period).
+    pub q_dot_command: Vec<f64>,
+    /// X_Rd position, m (left head's frame).
+    pub relative_desired: [f64; 3],
+    /// X_R position, m.
+    pub relative_measured: [f64; 3],
+    /// e = X_Rd − X_R: position (m), rotation vector (rad).
+    pub error: [f64; 6],
+    /// |e_p|, m.
+    pub position_error: f64,
+    /// Smallest singular value of J_R.
+    pub min_singular_value: f64,
+    /// Factor the arm rates were scaled by for the velocity limits.
+    pub rate_scale: f64,
+    /// Measured head centres (left, right), root frame, m.
+    pub heads: [[f64; 3]; 2],
+    /// Planned head centres, root frame, m.
+    pub heads_desired: [[f64; 3]; 2],
+}
+
+/// How a run ended.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Outcome {
+    Completed,
+    /// The run stopped early; the samples before the failure are kept.
+    Failed {
+        step: usize,
+        t: f64,
+        cause: String,
+    },
+}
+
+/// Everything a run produced.
+#[derive(Clone, Debug)]
+pub struct Run {
+    pub samples: Vec<Sample>,
+    pub outcome: Outcome,
+    /// Physics steps taken.
+    pub physics_steps: usize,
+}
+
+/// Runs a model to the end (or to its first failure). `progress` is told each control
+/// step as it completes.
+pub fn run(model: &Model, progress: &mut dyn FnMut(usize)) -> Run {
+    let mut samples = Vec::with_capacity(model.control_steps);
+    let mut physics_steps = 0;
+    let fail = |step: usize, t: f64, cause: String, samples, physics_steps| Run {
+        samples,
+        outcome: Outcome::Failed { step, t, cause },
+        physics_steps,
+    };
+    let mut plant = match Plant::new(model) {
+        Ok(plant) => plant,
+        Err(e) => return fail(0, 0.0, e.to_string(), samples, 0),
+    };
+    let dt = model.physics_step;
+    for k in 0..model.control_steps {
+        let t = k as f64 * model.control_period;
+
+        // sample the plant; solve Eq. (10)
+        let state = plant.read();
+        let control = match controller::command(model, &state, t) {
+            Ok(control) => control,
+            Err(e) => return fail(k, t, e.to_string(), samples, physics_steps),
+        };
+        samples.push(sample(model, k, t, &state.q, &state.q_dot, &control));
+
+        // hold the command for the physics steps; the rail follows its feed
+        plant.apply(&control.command);
+        for i in 1..=model.substeps {
+            let rail = model.reference.rail_start + model.reference.rail_speed * (t + i as f64 * dt);
+            plant.drive_rail(rail, model.reference.rail_speed);
+            if let Err(e) = plant.step() {
+                return fail(k, plant.time(), describe(&e), samples, physics_steps);
+            }
+            physics_steps += 1;
+        }
+        progress(k + 1);
+    }
+    Run { samples, outcome: Outcome::Completed, physics_steps }
+}
+
+fn describe(e: &PlantError) -> String {
+    e.to_string()
+}
+
+fn sample(model: &Model, step: usize, t: f64, q: &[f64], q_dot: &[f64], c: &ControlStep) -> Sample {
+    let v3 = |v: &rapier3d::na::Vector3<f64>| [v.x, v.y, v.z];
+    let heads = head_poses(&model.robot, q).map(|p| v3(&p.translation.vector));
+    let heads_desired = head_poses(&model.robot, &c.target.q).map(|p| v3(&p.translation.vector));
+    Sample {
+        step,
+        t,
+        q: q.to_vec(),
+        q_dot: q_dot.to_vec(),
+        q_desired: c.target.q.clone(),
+        q_dot_command: c.command.q_dot.clone(),
+        relative_desired: v3(&c.desired.position),
+        relative_measured: v3(&c.measured.position),
+        error: std::array::from_fn(|i| c.error[i]),
+        position_error: c.position_error(),
+        min_singular_value: c.min_singular_value,
+        rate_scale: c.rate_scale,
+        heads,
+        heads_desired,
+    }
+}

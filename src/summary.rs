@@ -1,0 +1,185 @@
+//! `Run` ⇒ `Summary`: the figures a run is judged by, beside the paper's.
+//!
+//! Only what the simulation determines goes in (no wall-clock time, no date), so two
+//! runs of the same scenario give the same bytes.
+
+use std::collections::BTreeMap;
+
+use serde::Serialize;
+
+use crate::model::Model;
+use crate::robot::JointKind;
+use crate::scenario::{JacobianAt, Mode, NullSpace};
+use crate::sim::{Outcome, Run};
+
+/// |e_p| below which the relative position counts as converged, m.
+pub const CONVERGENCE_THRESHOLD_M: f64 = 0.02;
+
+/// Control steps after which the joint RMSEs are taken (the paper's "after the
+/// tracking stabilises"; its figures show convergence within 100 steps).
+pub const RMSE_FROM_STEP: usize = 100;
+
+/// The paper's own figures for its mode-2 run (Sec. 5.3, Table 3).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct PaperFigures {
+    pub convergence_steps: &'static str,
+    pub relative_error_after_convergence_m: f64,
+    pub joint_rmse: BTreeMap<&'static str, f64>,
+    pub tracking_time_s: f64,
+    pub note: &'static str,
+}
+
+impl PaperFigures {
+    /// Table 3 and the figures of Sec. 5.3 and 6.
+    pub fn table_3() -> PaperFigures {
+        PaperFigures {
+            convergence_steps: "within 50 to 100",
+            relative_error_after_convergence_m: 0.01837,
+            joint_rmse: [
+                ("q2", 0.0032),
+                ("q3", 0.0149),
+                ("a3", 0.0136),
+                ("q5", 0.0053),
+                ("q6", 0.0127),
+                ("a6", 0.0125),
+            ]
+            .into_iter()
+            .collect(),
+            tracking_time_s: 47.0,
+            note: "the paper's kinematic simulation (no physics), minimum-norm solution, rail as a virtual link",
+        }
+    }
+}
+
+/// Why a run stopped early.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Failure {
+    pub step: usize,
+    pub t: f64,
+    pub cause: String,
+}
+
+/// The figures of one run.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Summary {
+    pub scenario: String,
+    /// "completed" or "failed".
+    pub status: &'static str,
+    pub failure: Option<Failure>,
+    /// "mode1" or "mode2".
+    pub mode: &'static str,
+    /// "track_plan" or "minimum_norm".
+    pub null_space: &'static str,
+    /// "midpoint" or "start".
+    pub jacobian_at: &'static str,
+    pub control_period_s: f64,
+    pub physics_step_s: f64,
+    pub physics_steps: usize,
+    pub control_steps: usize,
+    pub sim_time_s: f64,
+    pub convergence_threshold_m: f64,
+    /// First control step after which |e_p| stays below the threshold (`null`: never).
+    pub convergence_step: Option<usize>,
+    /// Largest |e_p| from the convergence step on, m.
+    pub max_relative_error_after_convergence_m: Option<f64>,
+    /// Largest |e_p| from control step 100 on, m.
+    pub max_relative_error_after_step_100_m: Option<f64>,
+    /// Largest rotation error from control step 100 on, rad.
+    pub max_rotation_error_after_step_100_rad: Option<f64>,
+    /// Control step from which the RMSEs are taken.
+    pub rmse_from_step: usize,
+    /// RMSE of q_d − q per arm joint over the control steps from `rmse_from_step` on
+    /// (rad, m), keyed by the paper's symbols for the DACR's six arm joints, by joint
+    /// name otherwise.
+    pub joint_rmse: BTreeMap<String, f64>,
+    /// Smallest singular value of J_R over the run.
+    pub min_singular_value: f64,
+    /// Smallest factor the arm rates were scaled by for the velocity limits (1: never).
+    pub min_rate_scale: f64,
+    pub paper: PaperFigures,
+}
+
+impl Summary {
+    /// The summary of a run of `model`.
+    pub fn of(model: &Model, run: &Run) -> Summary {
+        let samples = &run.samples;
+        let errors: Vec<f64> = samples.iter().map(|s| s.position_error).collect();
+        let completed = run.outcome == Outcome::Completed;
+        let convergence_step = if completed && !errors.is_empty() {
+            let last_bad = errors.iter().rposition(|&e| e >= CONVERGENCE_THRESHOLD_M);
+            match last_bad {
+                None => Some(0),
+                Some(k) if k + 1 < errors.len() => Some(k + 1),
+                Some(_) => None,
+            }
+        } else {
+            None
+        };
+        let max_from = |from: usize, f: &dyn Fn(&crate::sim::Sample) -> f64| {
+            samples.get(from..).filter(|s| !s.is_empty()).map(|s| s.iter().map(f).fold(0.0, f64::max))
+        };
+        let rotation = |s: &crate::sim::Sample| (s.error[3].powi(2) + s.error[4].powi(2) + s.error[5].powi(2)).sqrt();
+        let robot = &model.robot;
+        let labels = joint_labels(model);
+        let mut joint_rmse = BTreeMap::new();
+        if let Some(tail) = samples.get(RMSE_FROM_STEP..).filter(|s| !s.is_empty()) {
+            for (d, label) in labels {
+                let sum: f64 = tail.iter().map(|s| (s.q_desired[d] - s.q[d]).powi(2)).sum();
+                joint_rmse.insert(label, (sum / tail.len() as f64).sqrt());
+            }
+        }
+        let (status, failure) = match &run.outcome {
+            Outcome::Completed => ("completed", None),
+            Outcome::Failed { step, t, cause } => {
+                ("failed", Some(Failure { step: *step, t: *t, cause: cause.clone() }))
+            }
+        };
+        let _ = robot;
+        Summary {
+            scenario: model.name.clone(),
+            status,
+            failure,
+            mode: match model.mode {
+                Mode::Mode1 => "mode1",
+                Mode::Mode2 => "mode2",
+            },
+            null_space: match model.controller.null_space {
+                NullSpace::TrackPlan => "track_plan",
+                NullSpace::MinimumNorm => "minimum_norm",
+            },
+            jacobian_at: match model.controller.jacobian_at {
+                JacobianAt::Midpoint => "midpoint",
+                JacobianAt::Start => "start",
+            },
+            control_period_s: model.control_period,
+            physics_step_s: model.physics_step,
+            physics_steps: run.physics_steps,
+            control_steps: samples.len(),
+            sim_time_s: run.physics_steps as f64 * model.physics_step,
+            convergence_threshold_m: CONVERGENCE_THRESHOLD_M,
+            convergence_step,
+            max_relative_error_after_convergence_m: convergence_step.and_then(|k| max_from(k, &|s| s.position_error)),
+            max_relative_error_after_step_100_m: max_from(RMSE_FROM_STEP, &|s| s.position_error),
+            max_rotation_error_after_step_100_rad: max_from(RMSE_FROM_STEP, &rotation),
+            rmse_from_step: RMSE_FROM_STEP,
+            joint_rmse,
+            min_singular_value: samples.iter().map(|s| s.min_singular_value).fold(f64::INFINITY, f64::min),
+            min_rate_scale: samples.iter().map(|s| s.rate_scale).fold(1.0, f64::min),
+            paper: PaperFigures::table_3(),
+        }
+    }
+}
+
+/// (column, label) of each arm joint: the paper's symbols (q2, q3, a3, q5, q6, a6) when
+/// each arm is revolute, revolute, prismatic; the joint names otherwise.
+pub fn joint_labels(model: &Model) -> Vec<(usize, String)> {
+    let robot = &model.robot;
+    let arm_dofs: Vec<usize> = (0..robot.ndofs()).filter(|&d| robot.dofs[d].arm.is_some()).collect();
+    let kinds: Vec<JointKind> = arm_dofs.iter().map(|&d| robot.dofs[d].kind).collect();
+    use JointKind::{Prismatic as P, Revolute as R};
+    if kinds == [R, R, P, R, R, P] {
+        arm_dofs.into_iter().zip(["q2", "q3", "a3", "q5", "q6", "a6"]).map(|(d, l)| (d, l.to_string())).collect()
+    } else {
+        arm_dofs.into_iter().map(|d| (d, robot.dofs[d].name.clone())).collect()
+    }
+}

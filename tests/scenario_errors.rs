@@ -1,0 +1,73 @@
+//! Every broken scenario gets an error that names the file and the field, and never a
+//! panic; the program exits non-zero with it on stderr.
+
+mod common;
+
+use std::process::Command;
+
+use common::repo_path;
+use dacr::model::Model;
+use dacr::scenario::Scenario;
+
+fn error_of(name: &str) -> (String, String) {
+    let path = repo_path(&format!("tests/fixtures/scenarios/{name}"));
+    let message = match Scenario::load(&path, &[]).and_then(|f| Model::build(&f)) {
+        Ok(_) => panic!("{name} built, but it is broken on purpose"),
+        Err(e) => e.to_string(),
+    };
+    (path.display().to_string(), message)
+}
+
+fn assert_names(name: &str, needles: &[&str]) {
+    let (path, message) = error_of(name);
+    assert!(message.contains(&path), "{name}: the message does not name the file: {message}");
+    for needle in needles {
+        assert!(message.contains(needle), "{name}: the message lacks `{needle}`: {message}");
+    }
+}
+
+#[test]
+fn an_unknown_field_is_named_with_its_line_and_column() {
+    assert_names("unknown_field.ron", &["unknown_field.ron:4:", "rail_sped"]);
+}
+
+#[test]
+fn a_missing_urdf_is_named() {
+    assert_names("missing_urdf.ron", &["no_such_robot.urdf", "cannot read"]);
+}
+
+#[test]
+fn a_negative_duration_is_named_by_its_field() {
+    assert_names("negative_duration.ron", &["duration", "-5", "positive"]);
+}
+
+#[test]
+fn a_non_finite_gain_is_named_by_its_path() {
+    assert_names("nan_gain.ron", &["controller.gains.2", "NaN", "not a finite number"]);
+}
+
+#[test]
+fn a_physics_step_that_does_not_divide_the_control_period_is_caught_at_load() {
+    assert_names("step_not_dividing.ron", &["physics_step", "does not divide the control period"]);
+}
+
+#[test]
+fn a_syntax_error_has_its_line_and_column() {
+    assert_names("syntax.ron", &["syntax.ron:4:"]);
+}
+
+#[test]
+fn the_binary_reports_each_on_stderr_and_exits_non_zero_without_a_panic() {
+    for name in ["unknown_field.ron", "missing_urdf.ron", "negative_duration.ron", "nan_gain.ron", "syntax.ron"] {
+        let path = repo_path(&format!("tests/fixtures/scenarios/{name}"));
+        let out = Command::new(env!("CARGO_BIN_EXE_dacr"))
+            .args(["scenario", path.to_str().unwrap(), "--out"])
+            .arg(std::env::temp_dir().join("dacr-never-written"))
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{name}: {stderr}");
+        assert!(stderr.starts_with("error: "), "{name}: {stderr}");
+        assert!(!stderr.contains("panicked"), "{name}: {stderr}");
+    }
+}

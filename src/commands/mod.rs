@@ -1,0 +1,4 @@
+//! The subcommands of the `dacr` binary, one module each.
+
+pub mod kinematics;
+pub mod scenario;

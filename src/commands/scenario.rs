@@ -1,0 +1,135 @@
+//! `dacr scenario FILE`: load, check, simulate, write the outputs, say the outcome.
+
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Instant;
+
+use anyhow::Result;
+use dacr::model::Model;
+use dacr::output::Staging;
+use dacr::scenario::Scenario;
+use dacr::sim::Outcome;
+use dacr::summary::Summary;
+
+#[derive(clap::Args)]
+pub struct ScenarioArgs {
+    /// The scenario file (RON), looked up in the current folder, then in scenarios/.
+    pub file: PathBuf,
+    /// Override a field by its dotted path, e.g. --set controller.damping=0.1 (repeatable).
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    pub set: Vec<String>,
+    /// Output folder (default: the scenario's `output`, else out/<name>).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// No progress bar, only the outcome line.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// A scenario file as given, else the same name in scenarios/.
+fn find_scenario(file: &std::path::Path) -> PathBuf {
+    if file.exists() || file.is_absolute() {
+        return file.to_path_buf();
+    }
+    let shipped = std::path::Path::new("scenarios").join(file);
+    if shipped.exists() { shipped } else { file.to_path_buf() }
+}
+
+/// Wall-clock times of one `dacr scenario` run (timing.json; never in summary.json).
+#[derive(serde::Serialize)]
+struct Timing {
+    load_s: f64,
+    simulate_s: f64,
+    write_s: f64,
+    total_s: f64,
+    control_steps_per_s: f64,
+}
+
+pub fn run(args: &ScenarioArgs) -> Result<ExitCode> {
+    let start = Instant::now();
+    let file = find_scenario(&args.file);
+    let source = Scenario::load(&file, &args.set)?;
+    let model = Model::build(&source)?;
+    let target = args.out.clone().unwrap_or_else(|| model.output.clone());
+    let staging = Staging::prepare(&target, dacr::report::expected_size(&model))?;
+    let loaded = start.elapsed().as_secs_f64();
+
+    // simulate, with a progress bar on a terminal
+    let bar = (!args.quiet && std::io::stdout().is_terminal()).then(|| {
+        let bar = indicatif::ProgressBar::with_draw_target(
+            Some(model.control_steps as u64),
+            indicatif::ProgressDrawTarget::stdout(),
+        );
+        bar.set_style(
+            indicatif::ProgressStyle::with_template("{prefix} [{bar:40}] {pos}/{len} control steps ({eta})")
+                .expect("a valid template")
+                .progress_chars("=> "),
+        );
+        bar.set_prefix(model.name.clone());
+        bar
+    });
+    let simulate_start = Instant::now();
+    let run = dacr::sim::run(&model, &mut |k| {
+        if let Some(bar) = &bar
+            && k % 10 == 0
+        {
+            bar.set_position(k as u64);
+        }
+    });
+    let simulated = simulate_start.elapsed().as_secs_f64();
+    if let Some(bar) = bar {
+        bar.finish_and_clear();
+    }
+
+    // outputs, swapped in whole
+    let write_start = Instant::now();
+    let summary = Summary::of(&model, &run);
+    if let Err(e) = dacr::report::write(&model, &run, &summary, &staging) {
+        staging.abandon();
+        return Err(e.into());
+    }
+    let written = write_start.elapsed().as_secs_f64();
+    let timing = Timing {
+        load_s: loaded,
+        simulate_s: simulated,
+        write_s: written,
+        total_s: start.elapsed().as_secs_f64(),
+        control_steps_per_s: run.samples.len() as f64 / simulated.max(1e-9),
+    };
+    staging.write("timing.json", serde_json::to_string_pretty(&timing)?.as_bytes())?;
+    let out = staging.commit()?;
+
+    // one line says the outcome
+    let converged = match summary.convergence_step {
+        Some(k) => format!("converged at step {k}"),
+        None => "did not converge".to_string(),
+    };
+    let tail = summary
+        .max_relative_error_after_step_100_m
+        .map(|e| format!(", max |e_p| after step 100 {e:.4} m"))
+        .unwrap_or_default();
+    match &run.outcome {
+        Outcome::Completed => {
+            println!(
+                "{}: completed {} control steps ({:.1} s simulated, {} physics steps) in {:.3} s; {converged}{tail} -> {}",
+                model.name,
+                summary.control_steps,
+                summary.sim_time_s,
+                summary.physics_steps,
+                timing.total_s,
+                out.display()
+            );
+            Ok(ExitCode::SUCCESS)
+        }
+        Outcome::Failed { step, t, cause } => {
+            println!(
+                "{}: FAILED at control step {step} (t = {t:.2} s): {cause}; the {} samples before it are in {}",
+                model.name,
+                run.samples.len(),
+                out.display()
+            );
+            Ok(ExitCode::from(1))
+        }
+    }
+}

@@ -218,7 +218,14 @@ impl Model {
                         return Err(invalid("trajectory.paper_virtual_link", e.to_string()));
                     };
                     let l1 = left.yaw_point.y.abs();
-                    Some(VirtualLinkTurn { yaw_dofs: [left.dofs[0], right.dofs[0]], l1 })
+                    // a heading turning towards the other arm: clockwise seen from above for
+                    // the arm on the +y side
+                    let inward = |g: &ArmGeometry| -g.yaw_point.y.signum() * g.yaw_sign;
+                    Some(VirtualLinkTurn {
+                        yaw_dofs: [left.dofs[0], right.dofs[0]],
+                        signs: [inward(&left), inward(&right)],
+                        l1,
+                    })
                 } else {
                     None
                 };

@@ -311,6 +311,12 @@ impl Plant {
         self.bodies.iter().map(|&b| pose_to_f64(self.world.bodies[b].position())).collect()
     }
 
+    /// The pose of every link as rapier keeps it (f32), into `out` (`Robot::links` order).
+    pub fn link_poses_f32(&self, out: &mut Vec<rapier3d::math::Pose>) {
+        out.clear();
+        out.extend(self.bodies.iter().map(|&b| *self.world.bodies[b].position()));
+    }
+
     /// The pose of one link (`Robot::links` index).
     pub fn link_pose(&self, link: usize) -> Pose {
         pose_to_f64(self.world.bodies[self.bodies[link]].position())

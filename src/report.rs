@@ -1,5 +1,6 @@
-//! `Run` + `Summary` ⇒ files: timeseries.csv, summary.json and the paper's Figures
-//! 12–16 as SVG, written into a staging folder (see `output`).
+//! `Run` + `Summary` ⇒ files: timeseries.csv, events.csv, summary.json, the paper's
+//! Figures 12–16 and the clearances over time as SVG, written into a staging folder
+//! (see `output`).
 
 use std::fmt::Write as _;
 
@@ -52,6 +53,35 @@ pub fn timeseries_csv(model: &Model, run: &Run) -> String {
         }
         let _ = write!(out, ",{},{},{},{}", s.position_error, rotation, s.min_singular_value, s.rate_scale);
         for v in s.heads.iter().flatten() {
+            let _ = write!(out, ",{v}");
+        }
+        out.push('\n');
+    }
+    out
+}
+
+/// The monitor's episodes, one row each, by start time.
+pub fn events_csv(run: &Run) -> String {
+    let mut out = String::from(
+        "start_s,end_s,kind,between,link_a,link_b_or_surface,signed_distance_m,at_s,point_a_x,point_a_y,point_a_z,point_b_x,point_b_y,point_b_z\n",
+    );
+    for e in &run.monitor.events {
+        let between = match e.between {
+            crate::monitor::Between::ArmArm => "arm_arm",
+            crate::monitor::Between::ArmWall => "arm_wall",
+        };
+        let _ = write!(
+            out,
+            "{},{},{},{between},{},{},{},{}",
+            e.start,
+            e.end,
+            e.kind.name(),
+            e.link,
+            e.other,
+            e.distance,
+            e.at
+        );
+        for v in e.point.iter().chain(&e.other_point) {
             let _ = write!(out, ",{v}");
         }
         out.push('\n');
@@ -156,12 +186,38 @@ pub fn figures(model: &Model, run: &Run) -> Result<Vec<(String, String)>, PlotEr
     ];
     figures
         .push(("fig16_head_paths.svg".into(), paths_3d_svg("Cutter-head paths in the root frame (Fig. 16)", &paths)?));
+
+    // the smallest distances over time, with the clearances
+    let series = &run.monitor.series;
+    let mut panels = vec![Panel {
+        title: "closest left-arm link to a right-arm link".into(),
+        x_label: "t (s)".into(),
+        y_label: "m".into(),
+        series: vec![Series::new("min arm-arm distance", series.iter().map(|s| (s.t, s.arm_arm)).collect())],
+        levels: vec![(format!("clearance {} m", model.clearance.arm_arm), model.clearance.arm_arm)],
+        ..Panel::default()
+    }];
+    if model.laneway.is_some() {
+        panels.push(Panel {
+            title: "closest arm link to the laneway".into(),
+            x_label: "t (s)".into(),
+            y_label: "m".into(),
+            series: vec![Series::new(
+                "min arm-wall distance",
+                series.iter().filter_map(|s| s.arm_wall.map(|w| (s.t, w))).collect(),
+            )],
+            levels: vec![(format!("clearance {} m", model.clearance.arm_wall), model.clearance.arm_wall)],
+            ..Panel::default()
+        });
+    }
+    figures.push(("clearance.svg".into(), panels_svg("Smallest distances during the run", &panels, 1)?));
     Ok(figures)
 }
 
 /// Writes the run's files into `staging`.
 pub fn write(model: &Model, run: &Run, summary: &Summary, staging: &Staging) -> Result<(), ReportError> {
     staging.write("timeseries.csv", timeseries_csv(model, run).as_bytes())?;
+    staging.write("events.csv", events_csv(run).as_bytes())?;
     for (name, svg) in figures(model, run)? {
         staging.write(&name, svg.as_bytes())?;
     }

@@ -1,7 +1,8 @@
 //! `Model` ⇒ `Run`: the simulation loop.
 //!
 //! Every control step: read the plant → control (Eq. 10) → set the drives → step the
-//! physics `substeps` times, the rail servo following its feed → record. The command
+//! physics `substeps` times, the rail servo following its feed, the monitor checking
+//! every physics step → record. The command
 //! is held over the period (zero-order hold); the controller sees only what the
 //! physics measured. A failure (the physics diverging, the controller unable to
 //! solve) ends the run but keeps every sample taken so far.
@@ -9,6 +10,7 @@
 use crate::controller::{self, ControlStep};
 use crate::kinematics::head_poses;
 use crate::model::Model;
+use crate::monitor::{Monitor, MonitorReport};
 use crate::plant::{Plant, PlantError};
 
 /// What the loop recorded at one control step.
@@ -63,23 +65,30 @@ pub struct Run {
     pub outcome: Outcome,
     /// Physics steps taken.
     pub physics_steps: usize,
+    /// What the proximity monitor found.
+    pub monitor: MonitorReport,
 }
 
 /// Runs a model to the end (or to its first failure). `progress` is told each control
 /// step as it completes.
 pub fn run(model: &Model, progress: &mut dyn FnMut(usize)) -> Run {
     let mut samples = Vec::with_capacity(model.control_steps);
+    let mut monitor = Monitor::new(model);
     let mut physics_steps = 0;
-    let fail = |step: usize, t: f64, cause: String, samples, physics_steps| Run {
+    let stop = |outcome: Outcome, samples, physics_steps, monitor: Monitor| Run {
         samples,
-        outcome: Outcome::Failed { step, t, cause },
+        outcome,
         physics_steps,
+        monitor: monitor.finish(),
     };
     let mut plant = match Plant::new(model) {
         Ok(plant) => plant,
-        Err(e) => return fail(0, 0.0, e.to_string(), samples, 0),
+        Err(e) => return stop(Outcome::Failed { step: 0, t: 0.0, cause: e.to_string() }, samples, 0, monitor),
     };
     let dt = model.physics_step;
+    let mut poses = Vec::with_capacity(model.robot.links.len());
+    plant.link_poses_f32(&mut poses);
+    monitor.check(0.0, &poses, true);
     for k in 0..model.control_steps {
         let t = k as f64 * model.control_period;
 
@@ -87,23 +96,30 @@ pub fn run(model: &Model, progress: &mut dyn FnMut(usize)) -> Run {
         let state = plant.read();
         let control = match controller::command(model, &state, t) {
             Ok(control) => control,
-            Err(e) => return fail(k, t, e.to_string(), samples, physics_steps),
+            Err(e) => {
+                let outcome = Outcome::Failed { step: k, t, cause: e.to_string() };
+                return stop(outcome, samples, physics_steps, monitor);
+            }
         };
         samples.push(sample(model, k, t, &state.q, &state.q_dot, &control));
 
-        // hold the command for the physics steps; the rail follows its feed
+        // hold the command for the physics steps; the rail follows its feed; check clearances
         plant.apply(&control.command);
         for i in 1..=model.substeps {
-            let rail = model.reference.rail_start + model.reference.rail_speed * (t + i as f64 * dt);
+            let now = t + i as f64 * dt;
+            let rail = model.reference.rail_start + model.reference.rail_speed * now;
             plant.drive_rail(rail, model.reference.rail_speed);
             if let Err(e) = plant.step() {
-                return fail(k, plant.time(), describe(&e), samples, physics_steps);
+                let outcome = Outcome::Failed { step: k, t: plant.time(), cause: describe(&e) };
+                return stop(outcome, samples, physics_steps, monitor);
             }
             physics_steps += 1;
+            plant.link_poses_f32(&mut poses);
+            monitor.check(now, &poses, i == model.substeps);
         }
         progress(k + 1);
     }
-    Run { samples, outcome: Outcome::Completed, physics_steps }
+    stop(Outcome::Completed, samples, physics_steps, monitor)
 }
 
 fn describe(e: &PlantError) -> String {

@@ -8,6 +8,7 @@ use std::collections::BTreeMap;
 use serde::Serialize;
 
 use crate::model::Model;
+use crate::monitor::EventKind;
 use crate::robot::JointKind;
 use crate::scenario::{JacobianAt, Mode, NullSpace};
 use crate::sim::{Outcome, Run};
@@ -96,7 +97,41 @@ pub struct Summary {
     pub min_singular_value: f64,
     /// Smallest factor the arm rates were scaled by for the velocity limits (1: never).
     pub min_rate_scale: f64,
+    /// The monitor's clearances, m.
+    pub clearance_arm_arm_m: f64,
+    pub clearance_arm_wall_m: f64,
+    /// Smallest distance between a left-arm and a right-arm link, m, when and between which.
+    pub min_arm_arm_distance_m: Option<f64>,
+    pub min_arm_arm_time_s: Option<f64>,
+    pub min_arm_arm_pair: Option<[String; 2]>,
+    /// Smallest distance between an arm link and a laneway surface (a cutter head and the
+    /// face excepted), m, when and which.
+    pub min_arm_wall_distance_m: Option<f64>,
+    pub min_arm_wall_time_s: Option<f64>,
+    pub min_arm_wall_pair: Option<[String; 2]>,
+    /// Episodes of each kind (events.csv has one row each).
+    pub collision_count: usize,
+    pub proximity_count: usize,
+    pub cutting_count: usize,
+    /// Deepest a cutter head went into the face, m.
+    pub max_cutting_depth_m: Option<f64>,
+    /// The earliest collision.
+    pub first_collision: Option<FirstCollision>,
+    /// Physics steps checked, exact parry queries and shape casts made by the monitor.
+    pub monitor_checks: usize,
+    pub monitor_queries: usize,
+    pub monitor_sweeps: usize,
     pub paper: PaperFigures,
+}
+
+/// The earliest collision of a run.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct FirstCollision {
+    pub time_s: f64,
+    pub link: String,
+    pub other: String,
+    /// Deepest penetration in that episode (negative), m.
+    pub distance_m: f64,
 }
 
 impl Summary {
@@ -119,7 +154,7 @@ impl Summary {
             samples.get(from..).filter(|s| !s.is_empty()).map(|s| s.iter().map(f).fold(0.0, f64::max))
         };
         let rotation = |s: &crate::sim::Sample| (s.error[3].powi(2) + s.error[4].powi(2) + s.error[5].powi(2)).sqrt();
-        let robot = &model.robot;
+        let m = &run.monitor;
         let labels = joint_labels(model);
         let mut joint_rmse = BTreeMap::new();
         if let Some(tail) = samples.get(RMSE_FROM_STEP..).filter(|s| !s.is_empty()) {
@@ -134,7 +169,6 @@ impl Summary {
                 ("failed", Some(Failure { step: *step, t: *t, cause: cause.clone() }))
             }
         };
-        let _ = robot;
         Summary {
             scenario: model.name.clone(),
             status,
@@ -165,6 +199,32 @@ impl Summary {
             joint_rmse,
             min_singular_value: samples.iter().map(|s| s.min_singular_value).fold(f64::INFINITY, f64::min),
             min_rate_scale: samples.iter().map(|s| s.rate_scale).fold(1.0, f64::min),
+            clearance_arm_arm_m: model.clearance.arm_arm,
+            clearance_arm_wall_m: model.clearance.arm_wall,
+            min_arm_arm_distance_m: m.min_arm_arm.as_ref().map(|c| c.distance),
+            min_arm_arm_time_s: m.min_arm_arm.as_ref().map(|c| c.t),
+            min_arm_arm_pair: m.min_arm_arm.as_ref().map(|c| [c.link.clone(), c.other.clone()]),
+            min_arm_wall_distance_m: m.min_arm_wall.as_ref().map(|c| c.distance),
+            min_arm_wall_time_s: m.min_arm_wall.as_ref().map(|c| c.t),
+            min_arm_wall_pair: m.min_arm_wall.as_ref().map(|c| [c.link.clone(), c.other.clone()]),
+            collision_count: m.count(EventKind::Collision),
+            proximity_count: m.count(EventKind::Proximity),
+            cutting_count: m.count(EventKind::Cutting),
+            max_cutting_depth_m: m
+                .events
+                .iter()
+                .filter(|e| e.kind == EventKind::Cutting)
+                .map(|e| -e.distance)
+                .reduce(f64::max),
+            first_collision: m.first_collision().map(|e| FirstCollision {
+                time_s: e.start,
+                link: e.link.clone(),
+                other: e.other.clone(),
+                distance_m: e.distance,
+            }),
+            monitor_checks: m.checks,
+            monitor_queries: m.queries,
+            monitor_sweeps: m.sweeps,
             paper: PaperFigures::table_3(),
         }
     }

@@ -121,21 +121,27 @@ pub struct ArmPlan {
     pub path: ArmPath,
 }
 
-/// The paper's virtual rail link (its mode-2 model): both yaw references turned by
-/// −atan(s / L1) as the rail advances by s.
+/// The paper's virtual rail link (its mode-2 model): a1(t) = √((Vt)² + L1²) at
+/// q1(t) = atan2(L1, Vt), with q4 = −q1 on the mirrored right arm. Its yaw joint lands
+/// where the rail puts it, but its yaw reference turns: each arm's heading turns towards
+/// the other arm by atan(s / L1) as the rail advances by s (−atan on the left arm's q2).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct VirtualLinkTurn {
     /// Columns of the two yaw joints.
     pub yaw_dofs: [usize; 2],
+    /// Change of each yaw coordinate per radian of inward turn (−1 for the shipped left
+    /// arm, +1 for the right).
+    pub signs: [f64; 2],
     /// Distance of the yaw axes from the machine's centre line, m.
     pub l1: f64,
 }
 
 impl VirtualLinkTurn {
-    /// The turn and its rate after the rail has advanced by `advance` at `speed`.
+    /// The inward turn atan(s / L1) and its rate after the rail has advanced by
+    /// `advance` at `speed`.
     pub fn at(&self, advance: f64, speed: f64) -> (f64, f64) {
         let r = advance / self.l1;
-        (-r.atan(), -(speed / self.l1) / (1.0 + r * r))
+        (r.atan(), (speed / self.l1) / (1.0 + r * r))
     }
 }
 
@@ -177,9 +183,9 @@ impl Reference {
         }
         if let Some(turn) = &self.virtual_link {
             let (angle, rate) = turn.at(rail - self.rail_start, self.rail_speed);
-            for d in turn.yaw_dofs {
-                q[d] += angle;
-                q_dot[d] += rate;
+            for (d, sign) in turn.yaw_dofs.into_iter().zip(turn.signs) {
+                q[d] += sign * angle;
+                q_dot[d] += sign * rate;
             }
         }
         JointTarget { q, q_dot }
@@ -265,10 +271,17 @@ mod tests {
     }
 
     #[test]
-    fn the_virtual_link_turn_is_minus_atan_of_the_advance_over_l1() {
-        let turn = VirtualLinkTurn { yaw_dofs: [1, 4], l1: 1.0 };
+    fn the_virtual_link_turns_the_yaws_inwards_by_atan_of_the_advance_over_l1() {
+        let turn = VirtualLinkTurn { yaw_dofs: [1, 4], signs: [-1.0, 1.0], l1: 1.0 };
         let (angle, rate) = turn.at(1.0, 0.02);
-        assert!((angle + std::f64::consts::FRAC_PI_4).abs() < 1e-15);
-        assert!((rate + 0.01).abs() < 1e-15);
+        assert!((angle - std::f64::consts::FRAC_PI_4).abs() < 1e-15);
+        assert!((rate - 0.01).abs() < 1e-15);
+        let mut plan = two_point_plan(0.0);
+        plan.virtual_link = Some(turn);
+        let plain = two_point_plan(0.0).at(25.0);
+        let turned = plan.at(25.0);
+        let expected = (0.02f64 * 25.0).atan();
+        assert!((turned.q[1] - (plain.q[1] - expected)).abs() < 1e-15);
+        assert!((turned.q[4] - (plain.q[4] + expected)).abs() < 1e-15);
     }
 }

@@ -34,6 +34,8 @@ fn mode2_runs_from_the_scenarios_folder_and_writes_every_output() {
         "fig14_relative_position.svg",
         "fig15_relative_error.svg",
         "fig16_head_paths.svg",
+        "clearance.svg",
+        "events.csv",
     ] {
         assert!(out.join(file).is_file(), "{file} is missing");
     }

@@ -25,6 +25,17 @@ pub struct ScenarioArgs {
     /// No progress bar, only the outcome line.
     #[arg(long)]
     pub quiet: bool,
+    /// Exit with status 3 if the run has an event of this kind (`proximity` also fails on
+    /// collisions).
+    #[arg(long, value_enum)]
+    pub fail_on: Option<FailOn>,
+}
+
+/// The event kind that makes `--fail-on` exit non-zero.
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+pub enum FailOn {
+    Collision,
+    Proximity,
 }
 
 /// A scenario file as given, else the same name in scenarios/.
@@ -109,10 +120,20 @@ pub fn run(args: &ScenarioArgs) -> Result<ExitCode> {
         .max_relative_error_after_step_100_m
         .map(|e| format!(", max |e_p| after step 100 {e:.4} m"))
         .unwrap_or_default();
+    let clearances = match summary.first_collision.as_ref() {
+        Some(c) => {
+            format!("; {} collision(s), first at {:.2} s: {} / {}", summary.collision_count, c.time_s, c.link, c.other)
+        }
+        None => format!(
+            "; no collision, {} proximity event(s), min arm-arm {}",
+            summary.proximity_count,
+            summary.min_arm_arm_distance_m.map_or("-".into(), |d| format!("{d:.3} m"))
+        ),
+    };
     match &run.outcome {
         Outcome::Completed => {
             println!(
-                "{}: completed {} control steps ({:.1} s simulated, {} physics steps) in {:.3} s; {converged}{tail} -> {}",
+                "{}: completed {} control steps ({:.1} s simulated, {} physics steps) in {:.3} s; {converged}{tail}{clearances} -> {}",
                 model.name,
                 summary.control_steps,
                 summary.sim_time_s,
@@ -120,7 +141,12 @@ pub fn run(args: &ScenarioArgs) -> Result<ExitCode> {
                 timing.total_s,
                 out.display()
             );
-            Ok(ExitCode::SUCCESS)
+            let failing = match args.fail_on {
+                Some(FailOn::Collision) => summary.collision_count > 0,
+                Some(FailOn::Proximity) => summary.collision_count + summary.proximity_count > 0,
+                None => false,
+            };
+            Ok(if failing { ExitCode::from(3) } else { ExitCode::SUCCESS })
         }
         Outcome::Failed { step, t, cause } => {
             println!(

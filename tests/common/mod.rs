@@ -65,3 +65,68 @@ pub fn run_and_summarise(model: &dacr::model::Model) -> (dacr::sim::Run, dacr::s
     let summary = dacr::summary::Summary::of(model, &run);
     (run, summary)
 }
+
+/// One collision solid of the shipped robot, typed in from urdf/dacr.urdf (not read
+/// from it), for distance computations independent of the monitor.
+pub struct Solid {
+    pub link: &'static str,
+    pub shape: rapier3d::parry::shape::SharedShape,
+    /// Pose in the link frame.
+    pub local: rapier3d::math::Pose,
+}
+
+/// The arms' solids: turret box, outer boom box, cutter drum and telescope tube.
+pub fn typed_in_arm_solids() -> Vec<Solid> {
+    use rapier3d::math::{Pose, Vector};
+    use rapier3d::parry::shape::{Cuboid, Cylinder, SharedShape};
+    let cuboid = |link, size: [f32; 3], at: [f32; 3]| Solid {
+        link,
+        shape: SharedShape::new(Cuboid::new(Vector::new(size[0] / 2.0, size[1] / 2.0, size[2] / 2.0))),
+        local: Pose::from_translation(Vector::new(at[0], at[1], at[2])),
+    };
+    // a drum of radius 0.5 m and length 1 m on the link's x axis (parry cylinders lie along y)
+    let drum = |link| Solid {
+        link,
+        shape: SharedShape::new(Cylinder::new(0.5, 0.5)),
+        local: Pose::rotation(Vector::Z * std::f32::consts::FRAC_PI_2),
+    };
+    vec![
+        cuboid("left_turret", [1.4, 0.6, 0.6], [0.5, 0.0, 0.0]),
+        cuboid("left_arm", [3.0, 0.35, 0.35], [1.8, 0.0, 0.0]),
+        drum("left_cutter"),
+        cuboid("left_cutter", [1.1, 0.3, 0.3], [-1.05, 0.0, 0.0]),
+        cuboid("right_turret", [1.4, 0.6, 0.6], [0.5, 0.0, 0.0]),
+        cuboid("right_arm", [3.0, 0.35, 0.35], [1.8, 0.0, 0.0]),
+        drum("right_cutter"),
+        cuboid("right_cutter", [1.1, 0.3, 0.3], [-1.05, 0.0, 0.0]),
+    ]
+}
+
+/// An f64 pose as rapier's f32 pose.
+pub fn to_f32(pose: &dacr::Pose) -> rapier3d::math::Pose {
+    let q = dacr::na::UnitQuaternion::from_rotation_matrix(&pose.rotation);
+    let t = pose.translation.vector;
+    rapier3d::math::Pose::from_parts(
+        rapier3d::math::Vector::new(t.x as f32, t.y as f32, t.z as f32),
+        rapier3d::math::Rotation::from_xyzw(q.i as f32, q.j as f32, q.k as f32, q.w as f32),
+    )
+}
+
+/// The smallest distance between a left-arm and a right-arm solid at configuration `q`,
+/// with the two links, by parry's plain distance query on the typed-in solids.
+pub fn arm_arm_distance(robot: &dacr::Robot, q: &[f64]) -> (f64, &'static str, &'static str) {
+    let poses = dacr::link_poses(robot, q);
+    let solids = typed_in_arm_solids();
+    let world = |s: &Solid| to_f32(&poses[robot.link_index(s.link).unwrap()]) * s.local;
+    let mut best = (f64::INFINITY, "", "");
+    for a in solids.iter().filter(|s| s.link.starts_with("left")) {
+        for b in solids.iter().filter(|s| s.link.starts_with("right")) {
+            let d =
+                rapier3d::parry::query::distance(&world(a), &*a.shape, &world(b), &*b.shape).unwrap().distance as f64;
+            if d < best.0 {
+                best = (d, a.link, b.link);
+            }
+        }
+    }
+    best
+}

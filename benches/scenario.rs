@@ -1,0 +1,77 @@
+//! Wall time of whole scenarios and of the proximity monitor.
+//!
+//! `cargo bench --bench scenario`
+//!
+//! - the mode-2 scenario end to end: load, check, simulate (physics, controller and
+//!   monitor), summarise and write every output into a fresh folder;
+//! - the monitor alone over the mode-2 cycle: 4601 checks of link poses along the plan
+//!   at the 10 ms physics step, and per control step (ten checks).
+
+use std::hint::black_box;
+use std::path::Path;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use dacr::model::Model;
+use dacr::monitor::{Monitor, pose_to_f32};
+use dacr::output::Staging;
+use dacr::scenario::Scenario;
+use dacr::summary::Summary;
+
+fn mode2() -> Model {
+    let file = Scenario::load(Path::new("scenarios/mode2.ron"), &[]).expect("scenarios/mode2.ron loads");
+    Model::build(&file).expect("scenarios/mode2.ron builds")
+}
+
+fn scenario(c: &mut Criterion) {
+    let out = std::env::temp_dir().join(format!("dacr-bench-{}", std::process::id()));
+    let mut group = c.benchmark_group("scenario");
+    group.sample_size(20);
+    group.bench_function("mode2 end to end (load, simulate, monitor, write)", |b| {
+        b.iter(|| {
+            let file = Scenario::load(Path::new("scenarios/mode2.ron"), &[]).unwrap();
+            let model = Model::build(&file).unwrap();
+            let staging = Staging::prepare(&out, dacr::report::expected_size(&model)).unwrap();
+            let run = dacr::sim::run(&model, &mut |_| {});
+            let summary = Summary::of(&model, &run);
+            dacr::report::write(&model, &run, &summary, &staging).unwrap();
+            black_box(staging.commit().unwrap());
+        })
+    });
+    group.finish();
+    let _ = std::fs::remove_dir_all(&out);
+
+    // link poses along the plan at every physics step, as the monitor sees them
+    let model = mode2();
+    let poses: Vec<(f64, Vec<rapier3d::math::Pose>)> = (0..=model.control_steps * model.substeps)
+        .map(|i| {
+            let t = i as f64 * model.physics_step;
+            let q = model.reference.at(t).q;
+            (t, dacr::link_poses(&model.robot, &q).iter().map(pose_to_f32).collect())
+        })
+        .collect();
+    let mut group = c.benchmark_group("monitor");
+    group.bench_function("mode2 cycle, 4601 checks", |b| {
+        b.iter(|| {
+            let mut monitor = Monitor::new(&model);
+            for (i, (t, p)) in poses.iter().enumerate() {
+                monitor.check(*t, p, i % model.substeps == 0);
+            }
+            black_box(monitor.finish())
+        })
+    });
+    group.bench_function("one control step, 10 checks", |b| {
+        let mut monitor = Monitor::new(&model);
+        let mut k = 0;
+        b.iter(|| {
+            for i in 0..model.substeps {
+                let (t, p) = &poses[(k * model.substeps + i) % poses.len()];
+                monitor.check(*t, p, i + 1 == model.substeps);
+            }
+            k += 1;
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, scenario);
+criterion_main!(benches);

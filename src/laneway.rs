@@ -1,0 +1,148 @@
+//! `LanewaySpec` ⇒ the rock around the machine as parry3d shapes.
+//!
+//! Each surface bounds rock on one side: the floor, the two side walls, the roof of a
+//! rectangular section or the circular arch of an arched one, and optionally the rock
+//! face ahead of the machine. Straight surfaces are half-spaces (the cheapest exact
+//! shape); an arch is a triangle mesh of its surface along the laneway. The section is
+//! constant along x (the rail).
+
+use rapier3d::math::{Pose, Vector};
+use rapier3d::parry::shape::{HalfSpace, SharedShape, TriMesh};
+
+use crate::scenario::{LanewaySpec, SectionShape};
+
+/// Half-length of the arch mesh along the laneway, m (it spans x in ±this).
+pub const ARCH_LENGTH: f32 = 200.0;
+
+/// Facets of the arch mesh across the section.
+pub const ARCH_FACETS: usize = 256;
+
+/// How a surface bounds the rock, for cheap distance bounds.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Bound {
+    /// Rock is where `normal · p ≥ offset` (`normal` a unit vector into the rock).
+    Plane { normal: Vector, offset: f32 },
+    /// Rock is outside the circle of `radius` about (`y`, `z`) in the y–z plane, above `z_min`.
+    Arch { y: f32, z: f32, radius: f32, z_min: f32 },
+}
+
+impl Bound {
+    /// How far the point `p` is from the rock (negative inside it), exactly for planes,
+    /// a lower bound for the arch.
+    pub fn clearance(&self, p: Vector) -> f32 {
+        match *self {
+            Bound::Plane { normal, offset } => offset - normal.dot(p),
+            Bound::Arch { y, z, radius, .. } => radius - ((p.y - y).powi(2) + (p.z - z).powi(2)).sqrt(),
+        }
+    }
+
+    /// Whether the point `p` is in the rock.
+    pub fn contains(&self, p: Vector) -> bool {
+        match *self {
+            Bound::Arch { z_min, .. } if p.z < z_min => false,
+            _ => self.clearance(p) < 0.0,
+        }
+    }
+}
+
+/// One rock surface.
+#[derive(Clone)]
+pub struct Surface {
+    /// `floor`, `left_wall`, `right_wall`, `roof`, `arch` or `face`.
+    pub name: &'static str,
+    /// The shape's pose in the root frame.
+    pub pose: Pose,
+    pub shape: SharedShape,
+    pub bound: Bound,
+}
+
+/// The laneway's surfaces.
+pub fn surfaces(spec: &LanewaySpec) -> Vec<Surface> {
+    let (w, c, floor) = (spec.width as f32, spec.center_y as f32, spec.floor as f32);
+    let wall_top = floor + spec.wall_height as f32;
+    // a half-space whose rock lies along `into_rock` from the point `at`
+    let plane = |name: &'static str, into_rock: Vector, at: Vector| Surface {
+        name,
+        pose: Pose::from_translation(at),
+        shape: SharedShape::new(HalfSpace::new(-into_rock)),
+        bound: Bound::Plane { normal: into_rock, offset: into_rock.dot(at) },
+    };
+    let mut out = vec![
+        plane("floor", Vector::new(0.0, 0.0, -1.0), Vector::new(0.0, c, floor)),
+        plane("left_wall", Vector::new(0.0, 1.0, 0.0), Vector::new(0.0, c + w / 2.0, floor)),
+        plane("right_wall", Vector::new(0.0, -1.0, 0.0), Vector::new(0.0, c - w / 2.0, floor)),
+    ];
+    match spec.shape {
+        SectionShape::Rectangular => out.push(plane("roof", Vector::new(0.0, 0.0, 1.0), Vector::new(0.0, c, wall_top))),
+        SectionShape::Arched => out.push(arch(c, w, wall_top, spec.arch_rise as f32)),
+    }
+    if let Some(face) = spec.face {
+        out.push(plane("face", Vector::new(1.0, 0.0, 0.0), Vector::new(face as f32, c, floor)));
+    }
+    out
+}
+
+/// The circular arch through both wall tops rising `rise` at the centre, as a mesh.
+fn arch(c: f32, w: f32, wall_top: f32, rise: f32) -> Surface {
+    let half = w / 2.0;
+    let radius = (half * half + rise * rise) / (2.0 * rise);
+    let z_center = wall_top + rise - radius;
+    let opening = (half / radius).asin();
+    let mut vertices = Vec::with_capacity(2 * (ARCH_FACETS + 1));
+    for k in 0..=ARCH_FACETS {
+        let angle = -opening + 2.0 * opening * k as f32 / ARCH_FACETS as f32;
+        let (y, z) = (c + radius * angle.sin(), z_center + radius * angle.cos());
+        vertices.push(Vector::new(-ARCH_LENGTH, y, z));
+        vertices.push(Vector::new(ARCH_LENGTH, y, z));
+    }
+    let mut indices = Vec::with_capacity(2 * ARCH_FACETS);
+    for k in 0..ARCH_FACETS as u32 {
+        let (a, b, c2, d) = (2 * k, 2 * k + 1, 2 * k + 2, 2 * k + 3);
+        indices.push([a, c2, b]);
+        indices.push([b, c2, d]);
+    }
+    let mesh = TriMesh::new(vertices, indices).expect("an arch mesh has triangles");
+    Surface {
+        name: "arch",
+        pose: Pose::IDENTITY,
+        shape: SharedShape::new(mesh),
+        bound: Bound::Arch { y: c, z: z_center, radius, z_min: wall_top },
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_rectangular_laneway_has_four_planes_and_the_face() {
+        let spec = LanewaySpec { face: Some(6.0), ..LanewaySpec::default() };
+        let names: Vec<&str> = surfaces(&spec).iter().map(|s| s.name).collect();
+        assert_eq!(names, ["floor", "left_wall", "right_wall", "roof", "face"]);
+        let inside = Vector::new(0.0, 0.0, 0.0);
+        for s in surfaces(&spec) {
+            assert!(!s.bound.contains(inside), "{} claims the machine's origin", s.name);
+        }
+        let right = surfaces(&spec).into_iter().find(|s| s.name == "right_wall").unwrap();
+        assert_eq!(right.bound.clearance(Vector::new(3.0, -7.5, 1.0)), 0.5);
+        assert!(right.bound.contains(Vector::new(0.0, -8.5, 0.0)));
+    }
+
+    #[test]
+    fn an_arch_passes_through_both_wall_tops_and_rises_in_the_middle() {
+        let spec = LanewaySpec {
+            shape: SectionShape::Arched,
+            width: 6.0,
+            wall_height: 3.0,
+            arch_rise: 1.5,
+            floor: 0.0,
+            ..LanewaySpec::default()
+        };
+        let arch = surfaces(&spec).into_iter().find(|s| s.name == "arch").unwrap();
+        for p in [Vector::new(0.0, 3.0, 3.0), Vector::new(0.0, -3.0, 3.0), Vector::new(5.0, 0.0, 4.5)] {
+            assert!(arch.bound.clearance(p).abs() < 1e-5, "{p:?} is {} from the arch", arch.bound.clearance(p));
+        }
+        assert!(arch.bound.contains(Vector::new(0.0, 0.0, 4.6)));
+        assert!(!arch.bound.contains(Vector::new(0.0, 2.9, 3.1)));
+    }
+}

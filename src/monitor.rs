@@ -1,0 +1,588 @@
+//! (link poses, t) ⇒ events: arm–arm and arm–wall clearance, checked with parry3d.
+//!
+//! Both arms are one rapier multibody and rapier's narrow phase is no clearance sensor,
+//! so the monitor makes explicit parry queries over a pair list: every left-arm link
+//! against every right-arm link, and every arm link against every laneway surface
+//! (the carriage too, except against the floor it stands on). It runs at every physics
+//! step. Each pair is culled by a bounding-sphere bound and queried exactly only when
+//! that bound could be within the clearance or below the smallest distance seen so far,
+//! so the reported minima are exact. A pair whose shapes move further in one step than
+//! the smaller shape's size is also swept with a shape cast over the step, so that a
+//! pass through another link between two checks is still found.
+//!
+//! A cutter head touching the rock face is cutting (its depth reported), not a
+//! collision; anything else touching rock, or the other arm, is a collision.
+
+use rapier3d::math::{Pose, Vector};
+use rapier3d::parry::query::{self, ShapeCastOptions};
+use rapier3d::parry::shape::{Ball, Capsule, Cuboid, Cylinder, SharedShape};
+
+use crate::laneway::{self, Surface};
+use crate::model::Model;
+use crate::robot::{Arm, Geometry, Robot};
+
+/// What an episode of nearness was.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum EventKind {
+    /// Closer than the clearance, not touching.
+    Proximity,
+    /// Touching or interpenetrating.
+    Collision,
+    /// A cutter head in the rock face.
+    Cutting,
+}
+
+impl EventKind {
+    pub fn name(self) -> &'static str {
+        match self {
+            EventKind::Proximity => "proximity",
+            EventKind::Collision => "collision",
+            EventKind::Cutting => "cutting",
+        }
+    }
+}
+
+/// Which kind of pair an event concerns.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Between {
+    ArmArm,
+    ArmWall,
+}
+
+/// One episode: a pair continuously in one state, from `start` to `end`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Event {
+    pub kind: EventKind,
+    pub between: Between,
+    /// First and last check in the state, s.
+    pub start: f64,
+    pub end: f64,
+    /// The (left-arm, or arm) link.
+    pub link: String,
+    /// The other link, or the surface.
+    pub other: String,
+    /// The smallest signed distance in the episode, m (negative: penetration depth).
+    pub distance: f64,
+    /// When it was smallest, s.
+    pub at: f64,
+    /// Closest points then, root frame, m.
+    pub point: [f64; 3],
+    pub other_point: [f64; 3],
+}
+
+/// The closest a pair came.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Closest {
+    pub distance: f64,
+    pub t: f64,
+    pub link: String,
+    pub other: String,
+    pub point: [f64; 3],
+    pub other_point: [f64; 3],
+}
+
+/// The smallest distances at one control step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ClearanceSample {
+    pub t: f64,
+    pub arm_arm: f64,
+    /// `None` without a laneway.
+    pub arm_wall: Option<f64>,
+}
+
+/// Everything the monitor found in a run.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct MonitorReport {
+    /// Episodes, by start time.
+    pub events: Vec<Event>,
+    pub min_arm_arm: Option<Closest>,
+    pub min_arm_wall: Option<Closest>,
+    /// The smallest distances at each control step.
+    pub series: Vec<ClearanceSample>,
+    /// Physics steps checked.
+    pub checks: usize,
+    /// Exact parry queries made (after culling).
+    pub queries: usize,
+    /// Shape casts made for fast pairs.
+    pub sweeps: usize,
+}
+
+impl MonitorReport {
+    /// Episodes of one kind.
+    pub fn count(&self, kind: EventKind) -> usize {
+        self.events.iter().filter(|e| e.kind == kind).count()
+    }
+
+    /// The earliest collision.
+    pub fn first_collision(&self) -> Option<&Event> {
+        self.events.iter().filter(|e| e.kind == EventKind::Collision).min_by(|a, b| a.start.total_cmp(&b.start))
+    }
+}
+
+/// One collision shape of a link, in the link frame.
+struct LinkShape {
+    link: usize,
+    local: Pose,
+    shape: SharedShape,
+    /// Bounding sphere in the link frame.
+    center: Vector,
+    radius: f32,
+}
+
+/// A pair of links (or a link and a surface) and the shape pairs that make it.
+struct PairList {
+    between: Between,
+    /// Link index, and the other link index or surface index.
+    a: usize,
+    b: usize,
+    shapes: Vec<(usize, usize)>,
+    /// The tip link against the face: touching is cutting.
+    cutting: bool,
+    open: [Option<Event>; 3],
+}
+
+/// The monitor: the geometry, and the state of every pair.
+pub struct Monitor {
+    shapes: Vec<LinkShape>,
+    surfaces: Vec<Surface>,
+    pairs: Vec<PairList>,
+    link_names: Vec<String>,
+    clearance: [f32; 2],
+    /// Shape poses and bounding-sphere centres at the previous check.
+    previous: Option<(Vec<Pose>, Vec<Vector>)>,
+    world: Vec<Pose>,
+    centers: Vec<Vector>,
+    report: MonitorReport,
+    last_t: f64,
+}
+
+fn shape_of(geometry: &Geometry) -> (SharedShape, Pose) {
+    match *geometry {
+        Geometry::Box { size } => (
+            SharedShape::new(Cuboid::new(Vector::new(size.x as f32, size.y as f32, size.z as f32) / 2.0)),
+            Pose::IDENTITY,
+        ),
+        // parry's cylinders lie along y, URDF's along z
+        Geometry::Cylinder { radius, length } => (
+            SharedShape::new(Cylinder::new(length as f32 / 2.0, radius as f32)),
+            Pose::rotation(Vector::X * std::f32::consts::FRAC_PI_2),
+        ),
+        Geometry::Capsule { radius, length } => {
+            (SharedShape::new(Capsule::new_z(length as f32 / 2.0, radius as f32)), Pose::IDENTITY)
+        }
+        Geometry::Sphere { radius } => (SharedShape::new(Ball::new(radius as f32)), Pose::IDENTITY),
+    }
+}
+
+/// An f64 pose as rapier's f32 pose.
+pub fn pose_to_f32(pose: &crate::robot::Pose) -> Pose {
+    let q = rapier3d::na::UnitQuaternion::from_rotation_matrix(&pose.rotation);
+    let t = pose.translation.vector;
+    Pose::from_parts(
+        Vector::new(t.x as f32, t.y as f32, t.z as f32),
+        rapier3d::math::Rotation::from_xyzw(q.i as f32, q.j as f32, q.k as f32, q.w as f32),
+    )
+}
+
+fn to_f64(v: Vector) -> [f64; 3] {
+    [v.x as f64, v.y as f64, v.z as f64]
+}
+
+impl Monitor {
+    /// The monitor of a model's robot, laneway and clearances.
+    pub fn new(model: &Model) -> Monitor {
+        let surfaces = model.laneway.as_ref().map(laneway::surfaces).unwrap_or_default();
+        Monitor::with_geometry(&model.robot, surfaces, [model.clearance.arm_arm, model.clearance.arm_wall])
+    }
+
+    /// A monitor for a robot, rock surfaces and clearances (arm–arm, arm–wall), m.
+    pub fn with_geometry(robot: &Robot, surfaces: Vec<Surface>, clearance: [f64; 2]) -> Monitor {
+        let mut shapes = Vec::new();
+        for (l, link) in robot.links.iter().enumerate() {
+            for c in &link.collisions {
+                let (shape, fix) = shape_of(&c.geometry);
+                let local = pose_to_f32(&c.origin) * fix;
+                let sphere = shape.compute_local_bounding_sphere();
+                shapes.push(LinkShape { link: l, center: local * sphere.center, radius: sphere.radius, local, shape });
+            }
+        }
+        let shapes_of = |link: usize| -> Vec<usize> { (0..shapes.len()).filter(|&s| shapes[s].link == link).collect() };
+        let on = |arm: Arm| (0..robot.links.len()).filter(move |&l| robot.links[l].arm == Some(arm));
+        let mut pairs = Vec::new();
+        for a in on(Arm::Left) {
+            for b in on(Arm::Right) {
+                let list: Vec<(usize, usize)> =
+                    shapes_of(a).iter().flat_map(|&i| shapes_of(b).into_iter().map(move |j| (i, j))).collect();
+                if !list.is_empty() {
+                    pairs.push(PairList {
+                        between: Between::ArmArm,
+                        a,
+                        b,
+                        shapes: list,
+                        cutting: false,
+                        open: Default::default(),
+                    });
+                }
+            }
+        }
+        let moving_body = |l: usize| robot.links[l].arm.is_none() && robot.links[l].parent_joint.is_some();
+        for (s, surface) in surfaces.iter().enumerate() {
+            for l in 0..robot.links.len() {
+                let checked = robot.links[l].arm.is_some() || (moving_body(l) && surface.name != "floor");
+                let list: Vec<(usize, usize)> = shapes_of(l).into_iter().map(|i| (i, s)).collect();
+                if checked && !list.is_empty() {
+                    let cutting = surface.name == "face" && robot.tips.contains(&l);
+                    pairs.push(PairList {
+                        between: Between::ArmWall,
+                        a: l,
+                        b: s,
+                        shapes: list,
+                        cutting,
+                        open: Default::default(),
+                    });
+                }
+            }
+        }
+        let n = shapes.len();
+        Monitor {
+            shapes,
+            surfaces,
+            pairs,
+            link_names: robot.links.iter().map(|l| l.name.clone()).collect(),
+            clearance: [clearance[0] as f32, clearance[1] as f32],
+            previous: None,
+            world: vec![Pose::IDENTITY; n],
+            centers: vec![Vector::ZERO; n],
+            report: MonitorReport::default(),
+            last_t: 0.0,
+        }
+    }
+
+    /// The smallest signed distance (and closest points) of a pair at the current poses.
+    fn exact(&mut self, p: usize) -> (f32, Vector, Vector) {
+        let pair = &self.pairs[p];
+        let mut best = (f32::INFINITY, Vector::ZERO, Vector::ZERO);
+        for &(i, j) in &pair.shapes {
+            self.report.queries += 1;
+            let (pose_i, shape_i) = (&self.world[i], &*self.shapes[i].shape);
+            let found = match pair.between {
+                Between::ArmArm => query::contact(pose_i, shape_i, &self.world[j], &*self.shapes[j].shape, 1.0e4),
+                // the surface goes first: parry 0.31.1 mis-poses the support-map–half-space
+                // order (it passes the relative pose uninverted), so only this order is right
+                Between::ArmWall => {
+                    let surface = &self.surfaces[j];
+                    query::contact(&surface.pose, &*surface.shape, pose_i, shape_i, 1.0e4)
+                        .map(|c| c.map(|c| c.flipped()))
+                }
+            };
+            if let Ok(Some(c)) = found {
+                let mut dist = c.dist;
+                let arch =
+                    pair.between == Between::ArmWall && matches!(self.surfaces[j].bound, laneway::Bound::Arch { .. });
+                if arch {
+                    // a mesh is a thin surface: a link beyond it is as deep in the rock as
+                    // its deepest point
+                    let bound = self.surfaces[j].bound;
+                    if let Some(support) = self.shapes[i].shape.as_support_map() {
+                        let deepest = support.support_point(&self.world[i], into_rock(&bound, self.centers[i]));
+                        if bound.contains(deepest) {
+                            dist = dist.min(bound.clearance(deepest));
+                        }
+                    }
+                }
+                if dist < best.0 {
+                    best = (dist, c.point1, c.point2);
+                }
+            }
+        }
+        best
+    }
+
+    /// A lower bound on a pair's distance from the bounding spheres.
+    fn bound(&self, p: usize) -> f32 {
+        let pair = &self.pairs[p];
+        pair.shapes
+            .iter()
+            .map(|&(i, j)| {
+                let (ci, ri) = (self.centers[i], self.shapes[i].radius);
+                match pair.between {
+                    Between::ArmArm => (ci - self.centers[j]).length() - ri - self.shapes[j].radius,
+                    Between::ArmWall => self.surfaces[j].bound.clearance(ci) - ri,
+                }
+            })
+            .fold(f32::INFINITY, f32::min)
+    }
+
+    /// Whether a pair moved enough since the last check to pass through itself unseen,
+    /// and if so whether a linear sweep over the step hits.
+    fn swept_hit(&mut self, p: usize) -> bool {
+        let Some((poses0, centers0)) = &self.previous else { return false };
+        let pair = &self.pairs[p];
+        for &(i, j) in &pair.shapes {
+            let (rj, cj0, cj1, pose_j0) = match pair.between {
+                Between::ArmArm => (self.shapes[j].radius, centers0[j], self.centers[j], poses0[j]),
+                Between::ArmWall => continue,
+            };
+            let (di, dj) = (self.centers[i] - centers0[i], cj1 - cj0);
+            let smaller = self.shapes[i].radius.min(rj);
+            if (di - dj).length() <= smaller {
+                continue;
+            }
+            self.report.sweeps += 1;
+            let options = ShapeCastOptions { max_time_of_impact: 1.0, stop_at_penetration: true, ..Default::default() };
+            let hit = query::cast_shapes(
+                &poses0[i],
+                di,
+                &*self.shapes[i].shape,
+                &pose_j0,
+                dj,
+                &*self.shapes[j].shape,
+                options,
+            );
+            if let Ok(Some(h)) = hit
+                && h.time_of_impact <= 1.0
+            {
+                return true;
+            }
+        }
+        false
+    }
+
+    /// Checks every pair at time `t` with the links at `poses` (`Robot::links` order);
+    /// `sample` also records the smallest distances for the time series.
+    pub fn check(&mut self, t: f64, poses: &[Pose], sample: bool) {
+        self.report.checks += 1;
+        self.last_t = t;
+        for (s, shape) in self.shapes.iter().enumerate() {
+            let pose = poses[shape.link] * shape.local;
+            self.world[s] = pose;
+            self.centers[s] = poses[shape.link] * shape.center;
+        }
+        let mut step_min = [f32::INFINITY; 2];
+        for p in 0..self.pairs.len() {
+            let between = self.pairs[p].between;
+            let k = between as usize;
+            let clearance = self.clearance[k];
+            let best_so_far = match between {
+                Between::ArmArm => self.report.min_arm_arm.as_ref(),
+                Between::ArmWall => self.report.min_arm_wall.as_ref(),
+            }
+            .map_or(f32::INFINITY, |c| c.distance as f32);
+            let lower = self.bound(p);
+            let cutting = self.pairs[p].cutting;
+            let needed = lower < clearance || (!cutting && (lower < best_so_far || (sample && lower < step_min[k])));
+            let (mut dist, mut pa, mut pb) = (lower, Vector::ZERO, Vector::ZERO);
+            if needed {
+                (dist, pa, pb) = self.exact(p);
+                if dist < best_so_far && !self.pairs[p].cutting {
+                    let closest = Closest {
+                        distance: dist as f64,
+                        t,
+                        link: self.link_names[self.pairs[p].a].clone(),
+                        other: self.other_name(p),
+                        point: to_f64(pa),
+                        other_point: to_f64(pb),
+                    };
+                    match between {
+                        Between::ArmArm => self.report.min_arm_arm = Some(closest),
+                        Between::ArmWall => self.report.min_arm_wall = Some(closest),
+                    }
+                }
+            }
+            if !self.pairs[p].cutting {
+                step_min[k] = step_min[k].min(dist);
+            }
+            if dist > 0.0 && self.swept_hit(p) {
+                dist = 0.0;
+            }
+            self.update_episodes(p, t, dist, pa, pb);
+        }
+        if sample {
+            self.report.series.push(ClearanceSample {
+                t,
+                arm_arm: step_min[0] as f64,
+                arm_wall: (!self.surfaces.is_empty()).then_some(step_min[1] as f64),
+            });
+        }
+        match &mut self.previous {
+            Some((world, centers)) => {
+                world.copy_from_slice(&self.world);
+                centers.copy_from_slice(&self.centers);
+            }
+            None => self.previous = Some((self.world.clone(), self.centers.clone())),
+        }
+    }
+
+    fn other_name(&self, p: usize) -> String {
+        let pair = &self.pairs[p];
+        match pair.between {
+            Between::ArmArm => self.link_names[pair.b].clone(),
+            Between::ArmWall => self.surfaces[pair.b].name.to_string(),
+        }
+    }
+
+    fn update_episodes(&mut self, p: usize, t: f64, dist: f32, pa: Vector, pb: Vector) {
+        let pair = &self.pairs[p];
+        let clearance = self.clearance[pair.between as usize];
+        let states = [
+            (EventKind::Proximity, !pair.cutting && dist < clearance && dist > 0.0),
+            (EventKind::Collision, !pair.cutting && dist <= 0.0),
+            (EventKind::Cutting, pair.cutting && dist <= 0.0),
+        ];
+        let between = pair.between;
+        for (k, (kind, active)) in states.into_iter().enumerate() {
+            if !active && self.pairs[p].open[k].is_none() {
+                continue;
+            }
+            let names = || (self.link_names[self.pairs[p].a].clone(), self.other_name(p));
+            let opening = active && self.pairs[p].open[k].is_none();
+            let (link, other) = if opening { names() } else { (String::new(), String::new()) };
+            let slot = &mut self.pairs[p].open[k];
+            match (active, slot.as_mut()) {
+                (true, Some(open)) => {
+                    open.end = t;
+                    if (dist as f64) < open.distance {
+                        open.distance = dist as f64;
+                        open.at = t;
+                        open.point = to_f64(pa);
+                        open.other_point = to_f64(pb);
+                    }
+                }
+                (true, None) => {
+                    *slot = Some(Event {
+                        kind,
+                        between,
+                        start: t,
+                        end: t,
+                        link,
+                        other,
+                        distance: dist as f64,
+                        at: t,
+                        point: to_f64(pa),
+                        other_point: to_f64(pb),
+                    });
+                }
+                (false, Some(_)) => {
+                    let done = slot.take().expect("open");
+                    self.report.events.push(done);
+                }
+                (false, None) => {}
+            }
+        }
+    }
+
+    /// Ends every open episode and returns what was found.
+    pub fn finish(mut self) -> MonitorReport {
+        for pair in &mut self.pairs {
+            for slot in &mut pair.open {
+                if let Some(open) = slot.take() {
+                    self.report.events.push(open);
+                }
+            }
+        }
+        self.report.events.sort_by(|a, b| {
+            a.start.total_cmp(&b.start).then(a.kind.cmp(&b.kind)).then(a.link.cmp(&b.link)).then(a.other.cmp(&b.other))
+        });
+        self.report
+    }
+
+    /// The smallest arm–arm distance at the given poses, with the pair (for tests and
+    /// reports that need a single instant).
+    pub fn arm_arm_distance(&mut self, poses: &[Pose]) -> (f64, String, String) {
+        for (s, shape) in self.shapes.iter().enumerate() {
+            self.world[s] = poses[shape.link] * shape.local;
+            self.centers[s] = poses[shape.link] * shape.center;
+        }
+        let mut best = (f64::INFINITY, String::new(), String::new());
+        for p in 0..self.pairs.len() {
+            if self.pairs[p].between == Between::ArmArm {
+                let d = self.exact(p).0 as f64;
+                if d < best.0 {
+                    best = (d, self.link_names[self.pairs[p].a].clone(), self.other_name(p));
+                }
+            }
+        }
+        best
+    }
+}
+
+/// The direction from a point towards the rock of a surface.
+fn into_rock(bound: &laneway::Bound, from: Vector) -> Vector {
+    match *bound {
+        laneway::Bound::Plane { normal, .. } => normal,
+        laneway::Bound::Arch { y, z, .. } => Vector::new(0.0, from.y - y, from.z - z).normalize_or(Vector::Z),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::robot::RobotNames;
+    use crate::scenario::LanewaySpec;
+    use std::path::Path;
+
+    fn robot() -> Robot {
+        Robot::from_urdf_str(include_str!("../urdf/dacr.urdf"), Path::new("urdf/dacr.urdf"), &RobotNames::default())
+            .unwrap()
+    }
+
+    fn poses(robot: &Robot, q: &[f64]) -> Vec<Pose> {
+        crate::kinematics::link_poses(robot, q).iter().map(pose_to_f32).collect()
+    }
+
+    #[test]
+    fn distances_to_half_spaces_are_right_whichever_order_parry_prefers() {
+        // parry 0.31.1's contact(support map, half-space) is mis-posed; the monitor must
+        // still give the plain geometric clearance: the turret box (0.6 m tall, centred on
+        // the pitch axes' height) stands 1.9 − 0.3 = 1.6 m above the floor
+        let robot = robot();
+        let spec = LanewaySpec { width: 30.0, wall_height: 20.0, ..LanewaySpec::default() };
+        let mut monitor = Monitor::with_geometry(&robot, laneway::surfaces(&spec), [0.2, 0.1]);
+        let q = [0.0, -0.5, 0.0, 4.5, 0.5, 0.0, 4.5];
+        monitor.check(0.0, &poses(&robot, &q), true);
+        let wanted: Vec<usize> = (0..monitor.pairs.len())
+            .filter(|&p| {
+                monitor.pairs[p].between == Between::ArmWall && monitor.surfaces[monitor.pairs[p].b].name == "floor"
+            })
+            .filter(|&p| monitor.link_names[monitor.pairs[p].a] == "left_turret")
+            .collect();
+        let floor: Vec<f32> = wanted.into_iter().map(|p| monitor.exact(p).0).collect();
+        assert_eq!(floor.len(), 1);
+        assert!((floor[0] - 1.6).abs() < 1e-5, "turret to floor {}", floor[0]);
+    }
+
+    #[test]
+    fn a_link_deep_in_the_rock_beyond_an_arch_mesh_is_a_collision() {
+        // an arch barely above the pitch axes: the raised booms go through its surface
+        let robot = robot();
+        let spec = LanewaySpec {
+            shape: crate::scenario::SectionShape::Arched,
+            width: 30.0,
+            wall_height: 2.0,
+            arch_rise: 1.0,
+            floor: -1.9,
+            ..LanewaySpec::default()
+        };
+        let mut monitor = Monitor::with_geometry(&robot, laneway::surfaces(&spec), [0.2, 0.1]);
+        let q = [0.0, -0.5, 1.0, 4.8, 0.5, 1.0, 4.8];
+        monitor.check(0.0, &poses(&robot, &q), true);
+        let report = monitor.finish();
+        let arch_hits = report.events.iter().filter(|e| e.kind == EventKind::Collision && e.other == "arch").count();
+        assert!(arch_hits >= 2, "{:?}", report.events);
+        let deepest = report.events.iter().filter(|e| e.other == "arch").map(|e| e.distance).fold(0.0, f64::min);
+        // the head centre is 4.8 sin(1) = 4.04 m up; the arch tops out at 1.1 m
+        assert!(deepest < -2.0, "deepest {deepest}");
+    }
+
+    #[test]
+    fn the_carriage_is_not_checked_against_the_floor_it_stands_on() {
+        let robot = robot();
+        let monitor = Monitor::with_geometry(&robot, laneway::surfaces(&LanewaySpec::default()), [0.2, 0.1]);
+        for pair in &monitor.pairs {
+            let link = &monitor.link_names[pair.a];
+            if pair.between == Between::ArmWall && monitor.surfaces[pair.b].name == "floor" {
+                assert!(link != "carriage" && link != "base", "{link} against the floor");
+            }
+        }
+    }
+}

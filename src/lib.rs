@@ -26,6 +26,7 @@ pub mod robot;
 pub mod scenario;
 pub mod sim;
 pub mod summary;
+pub mod sweep;
 pub mod trajectory;
 
 pub use error::{OutOfLimits, RobotError, ScenarioError};

@@ -17,6 +17,8 @@ struct Cli {
 enum Command {
     /// Run a scenario: the physics co-simulation of a cutting cycle, with its outputs.
     Scenario(commands::scenario::ScenarioArgs),
+    /// Batch sweeps of scenarios: plan, run (a shard), merge; or all three here.
+    Sweep(commands::sweep::SweepArgs),
     /// Both heads' positions, their relative pose, the relative Jacobian J_R and its singular values at one configuration.
     Kinematics(commands::kinematics::KinematicsArgs),
 }
@@ -25,6 +27,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let outcome = match cli.command {
         Command::Scenario(args) => commands::scenario::run(&args),
+        Command::Sweep(args) => commands::sweep::run(&args),
         Command::Kinematics(args) => commands::kinematics::run(&args),
     };
     match outcome {

@@ -49,6 +49,8 @@ pub struct Panel {
     pub levels: Vec<(String, f64)>,
     /// Draw points instead of lines.
     pub scatter: bool,
+    /// Radius of the points of a scatter, pixels (default 1).
+    pub point_size: u32,
     /// Same scale on both axes.
     pub equal_axes: bool,
     /// Closed outlines (label, corner points), drawn in black.
@@ -142,7 +144,9 @@ where
         let color = PALETTE[i % PALETTE.len()];
         let points = s.points.iter().copied().filter(|(x, y)| x.is_finite() && y.is_finite());
         let drawn = if panel.scatter {
-            chart.draw_series(points.map(|p| Circle::new(p, 1, color.mix(0.5).filled()))).map_err(|e| e.to_string())?
+            chart
+                .draw_series(points.map(|p| Circle::new(p, panel.point_size.max(1), color.mix(0.6).filled())))
+                .map_err(|e| e.to_string())?
         } else {
             chart.draw_series(LineSeries::new(points, color.stroke_width(2))).map_err(|e| e.to_string())?
         };

@@ -1,0 +1,158 @@
+//! `dacr sweep`: plan a sweep file into a folder, run (a shard of) it, merge the results;
+//! without a subcommand, all three on this machine.
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::sync::Mutex;
+use std::time::{Duration, Instant};
+
+use anyhow::{Result, bail};
+use dacr::sweep::run::Shard;
+
+#[derive(clap::Args)]
+#[command(args_conflicts_with_subcommands = true)]
+pub struct SweepArgs {
+    #[command(subcommand)]
+    pub action: Option<SweepAction>,
+    /// The sweep file (RON) to plan, run and merge here.
+    pub file: Option<PathBuf>,
+    /// The sweep folder (default: out/<sweep file's stem>).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Runs at a time (default: all cores).
+    #[arg(long)]
+    pub jobs: Option<usize>,
+}
+
+#[derive(clap::Subcommand)]
+pub enum SweepAction {
+    /// Expand a sweep file into DIR/manifest.jsonl, one fully resolved run a line.
+    Plan {
+        file: PathBuf,
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Run the runs of one shard into DIR/runs/<id>/, skipping those already done.
+    Run {
+        dir: PathBuf,
+        /// Runs at a time (default: all cores).
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// I/N, or N with I from SLURM_ARRAY_TASK_ID or JOB_COMPLETION_INDEX (default: all runs).
+        #[arg(long)]
+        shard: Option<String>,
+    },
+    /// Check completeness and write DIR/results.csv and DIR/report/.
+    Merge { dir: PathBuf },
+}
+
+fn default_dir(file: &Path, out: &Option<PathBuf>) -> PathBuf {
+    out.clone().unwrap_or_else(|| Path::new("out").join(file.file_stem().unwrap_or_default()))
+}
+
+fn find(file: &Path) -> PathBuf {
+    if file.exists() { file.to_path_buf() } else { Path::new("scenarios").join(file) }
+}
+
+pub fn run(args: &SweepArgs) -> Result<ExitCode> {
+    match &args.action {
+        Some(SweepAction::Plan { file, out }) => {
+            let dir = default_dir(file, out);
+            let planned = dacr::sweep::plan::plan(&find(file), &dir)?;
+            println!(
+                "{}: {} runs planned -> {}",
+                planned.info.name,
+                planned.info.runs,
+                dir.join("manifest.jsonl").display()
+            );
+            Ok(ExitCode::SUCCESS)
+        }
+        Some(SweepAction::Run { dir, jobs, shard }) => {
+            let shard =
+                Shard::from_args(shard.as_deref(), &|name| std::env::var(name).ok()).map_err(anyhow::Error::msg)?;
+            run_shard(dir, shard, *jobs)?;
+            Ok(ExitCode::SUCCESS)
+        }
+        Some(SweepAction::Merge { dir }) => merge(dir),
+        None => {
+            let Some(file) = &args.file else { bail!("give a sweep file, or one of plan, run, merge (see --help)") };
+            let dir = default_dir(file, &args.out);
+            let planned = dacr::sweep::plan::plan(&find(file), &dir)?;
+            println!("{}: {} runs planned in {}", planned.info.name, planned.info.runs, dir.display());
+            run_shard(&dir, Shard::ALL, args.jobs)?;
+            merge(&dir)
+        }
+    }
+}
+
+fn run_shard(dir: &Path, shard: Shard, jobs: Option<usize>) -> Result<()> {
+    let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let start = Instant::now();
+    let terminal = std::io::stderr().is_terminal();
+    let bar = terminal.then(|| {
+        let bar = indicatif::ProgressBar::new(0);
+        bar.set_style(
+            indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} runs, {msg} ({eta} left)")
+                .expect("a valid template")
+                .progress_chars("=> "),
+        );
+        bar
+    });
+    let last_line = Mutex::new(Instant::now());
+    let report = dacr::sweep::run::run_shard(dir, shard, jobs, &|done, failed, skipped, total| {
+        let finished = done + failed + skipped;
+        if let Some(bar) = &bar {
+            bar.set_length(total as u64);
+            bar.set_position(finished as u64);
+            bar.set_message(format!("{failed} failed, {skipped} skipped"));
+        } else {
+            let mut last = last_line.lock().expect("not poisoned");
+            if last.elapsed() >= Duration::from_secs(5) || finished == total {
+                *last = Instant::now();
+                let elapsed = start.elapsed().as_secs_f64();
+                let left = if done + failed > 0 {
+                    format!("about {:.0} s left", elapsed / (done + failed) as f64 * (total - finished) as f64)
+                } else {
+                    "time left unknown".to_string()
+                };
+                eprintln!(
+                    "sweep shard {}/{}: {finished}/{total} runs ({failed} failed, {skipped} skipped), {elapsed:.0} s elapsed, {left}",
+                    shard.index, shard.count
+                );
+            }
+        }
+    })?;
+    if let Some(bar) = bar {
+        bar.finish_and_clear();
+    }
+    let ran = report.done + report.failed;
+    println!(
+        "sweep shard {}/{}: {} runs done, {} failed, {} skipped (already there) in {:.2} s with {jobs} jobs ({:.1} runs/s)",
+        shard.index,
+        shard.count,
+        report.done,
+        report.failed,
+        report.skipped,
+        report.seconds,
+        ran as f64 / report.seconds.max(1e-9)
+    );
+    Ok(())
+}
+
+fn merge(dir: &Path) -> Result<ExitCode> {
+    let merged = dacr::sweep::merge::merge(dir)?;
+    println!(
+        "sweep merge: {} of {} runs completed -> {}",
+        merged.completed,
+        merged.runs,
+        dir.join("results.csv").display()
+    );
+    if !merged.missing.is_empty() {
+        println!("missing ({}): {}", merged.missing.len(), merged.missing.join(" "));
+    }
+    for (id, reason) in &merged.failed {
+        println!("failed {id}: {reason}");
+    }
+    Ok(if merged.is_complete() { ExitCode::SUCCESS } else { ExitCode::from(1) })
+}

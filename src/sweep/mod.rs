@@ -1,0 +1,178 @@
+//! Batch scenario sweeps: a sweep file ⇒ a manifest of runs ⇒ run folders ⇒ results.
+//!
+//! - [`plan`]: a sweep file (a base scenario and the parameters to vary) ⇒ a
+//!   self-contained sweep folder: `base.ron`, `robot.urdf`, `plan.json` and
+//!   `manifest.jsonl`, one fully resolved run a line. The only place randomness is drawn.
+//! - [`run`]: the runs of one shard ⇒ `runs/<id>/`, each written atomically, skipped when
+//!   already there with matching hashes, a failure recorded without stopping the others.
+//! - [`merge`]: the manifest and the run folders ⇒ `results.csv` and `report/`, with the
+//!   missing and failed runs listed.
+//!
+//! Shards take every N-th run (run i belongs to shard i mod N), so the same folder can be
+//! run by Slurm job arrays, Kubernetes indexed jobs, HTCondor or GNU parallel alike.
+
+pub mod merge;
+pub mod plan;
+pub mod run;
+
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+use serde::{Deserialize, Serialize};
+use sha2::{Digest, Sha256};
+
+/// A sweep that cannot be planned, run or merged.
+#[derive(Debug, thiserror::Error)]
+pub enum SweepError {
+    #[error("{file}: cannot read: {source}")]
+    Io {
+        file: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("{file}:{line}:{column}: {message}")]
+    Syntax { file: PathBuf, line: usize, column: usize, message: String },
+    /// A parameter that names no field of the scenario or gives a value of the wrong type.
+    #[error("{file}: {place}: `{path}`: {reason}")]
+    Parameter { file: PathBuf, place: String, path: String, reason: String },
+    /// Any other inconsistency, described.
+    #[error("{file}: {problem}")]
+    Invalid { file: PathBuf, problem: String },
+    #[error(transparent)]
+    Scenario(#[from] Box<crate::error::ScenarioError>),
+    #[error(transparent)]
+    Output(#[from] crate::output::OutputError),
+    #[error(transparent)]
+    Plot(#[from] crate::plot::PlotError),
+}
+
+/// One line of `manifest.jsonl`: a fully resolved run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ManifestEntry {
+    /// Zero-padded run id.
+    pub id: String,
+    /// Every varied parameter: dotted path ⇒ value.
+    pub parameters: serde_json::Map<String, serde_json::Value>,
+    /// The run's seed, from (master seed, run id) alone.
+    pub seed: u64,
+    /// SHA-256 of the run's resolved scenario (canonical JSON).
+    pub scenario_hash: String,
+    /// SHA-256 of the URDF text.
+    pub urdf_hash: String,
+    /// SHA-256 of the program that planned it.
+    pub program_hash: String,
+}
+
+/// `plan.json`: what the sweep varies, in order.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlanInfo {
+    /// The sweep's name.
+    pub name: String,
+    /// The varied paths, in the order of the sweep file (the columns of results.csv).
+    pub parameters: Vec<String>,
+    pub runs: usize,
+    pub seed: u64,
+    /// The grid axes: for each, the paths it varies and its number of values (a
+    /// two-parameter grid gets a collision-free-region plot).
+    pub axes: Vec<(Vec<String>, usize)>,
+    /// "dacr <version>".
+    pub program: String,
+}
+
+/// SHA-256 of some bytes, as `sha256:<hex>`.
+pub fn content_hash(bytes: &[u8]) -> String {
+    let digest = Sha256::digest(bytes);
+    let mut out = String::with_capacity(71);
+    out.push_str("sha256:");
+    for b in digest {
+        out.push_str(&format!("{b:02x}"));
+    }
+    out
+}
+
+/// SHA-256 of the running program's executable (the program version, to the build).
+pub fn program_hash() -> String {
+    static HASH: OnceLock<String> = OnceLock::new();
+    HASH.get_or_init(|| {
+        let exe = std::env::current_exe().and_then(std::fs::read);
+        match exe {
+            Ok(bytes) => content_hash(&bytes),
+            Err(_) => content_hash(concat!("dacr ", env!("CARGO_PKG_VERSION")).as_bytes()),
+        }
+    })
+    .clone()
+}
+
+/// The run's seed: SplitMix64 of the master seed and the run index.
+pub fn run_seed(master: u64, index: usize) -> u64 {
+    crate::sweep::plan::splitmix64(master ^ crate::sweep::plan::splitmix64(index as u64 + 1))
+}
+
+/// The files of a sweep folder.
+#[derive(Clone, Debug)]
+pub struct SweepDir {
+    pub root: PathBuf,
+}
+
+impl SweepDir {
+    pub fn new(root: &Path) -> SweepDir {
+        SweepDir { root: root.to_path_buf() }
+    }
+    pub fn manifest(&self) -> PathBuf {
+        self.root.join("manifest.jsonl")
+    }
+    pub fn plan(&self) -> PathBuf {
+        self.root.join("plan.json")
+    }
+    pub fn base(&self) -> PathBuf {
+        self.root.join("base.ron")
+    }
+    pub fn urdf(&self) -> PathBuf {
+        self.root.join("robot.urdf")
+    }
+    pub fn runs(&self) -> PathBuf {
+        self.root.join("runs")
+    }
+    pub fn run(&self, id: &str) -> PathBuf {
+        self.runs().join(id)
+    }
+
+    /// Reads `plan.json` and `manifest.jsonl`.
+    pub fn read(&self) -> Result<(PlanInfo, Vec<ManifestEntry>), SweepError> {
+        let read = |path: &Path| {
+            std::fs::read_to_string(path).map_err(|source| SweepError::Io { file: path.to_path_buf(), source })
+        };
+        let plan: PlanInfo = serde_json::from_str(&read(&self.plan())?)
+            .map_err(|e| SweepError::Invalid { file: self.plan(), problem: e.to_string() })?;
+        let text = read(&self.manifest())?;
+        let mut entries = Vec::with_capacity(plan.runs);
+        for (k, line) in text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty()) {
+            let entry: ManifestEntry = serde_json::from_str(line)
+                .map_err(|e| SweepError::Invalid { file: self.manifest(), problem: format!("line {}: {e}", k + 1) })?;
+            entries.push(entry);
+        }
+        if entries.len() != plan.runs {
+            return Err(SweepError::Invalid {
+                file: self.manifest(),
+                problem: format!("{} runs, but plan.json says {}", entries.len(), plan.runs),
+            });
+        }
+        Ok((plan, entries))
+    }
+}
+
+/// What `runs/<id>/run.json` records of a run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunRecord {
+    pub id: String,
+    /// "completed" or "failed".
+    pub status: String,
+    /// Why it failed.
+    pub reason: Option<String>,
+    pub scenario_hash: String,
+    pub urdf_hash: String,
+    pub program_hash: String,
+}

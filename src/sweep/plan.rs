@@ -1,0 +1,427 @@
+//! Sweep file ⇒ sweep folder: the base scenario resolved once, every run expanded,
+//! checked against the scenario's schema and written as a line of `manifest.jsonl`.
+//!
+//! A sweep varies scenario fields by the same dotted paths as `--set`. Its `vary` list
+//! holds axes; the runs are their cartesian product, the first axis varying slowest:
+//!
+//! - `Grid(path, values)`: explicit values;
+//! - `Linear(path, from, to, count)`, `Log(path, from, to, count)`: evenly or
+//!   logarithmically spaced numbers, both ends included;
+//! - `Zip(axes)`: grids of equal length varied together (value k of each at once);
+//! - `Random(count, draws)`: `count` samples, each drawing every listed parameter
+//!   (`Uniform(path, low, high)` or `Normal(path, mean, std, low, high)`, the normal
+//!   redrawn until it falls within its bounds) from a generator seeded by the sweep's
+//!   `seed` alone.
+//!
+//! The generator is SplitMix64 feeding xoshiro256++, with numbers made from its bits
+//! here (not by a library's distribution code), so a seed gives the same draws on any
+//! platform and with any library version; the draws are written into the manifest, so
+//! running them never depends on the generator.
+
+use std::path::{Path, PathBuf};
+
+use rand::rngs::Xoshiro256PlusPlus;
+use rand::{Rng, SeedableRng};
+use serde::{Deserialize, Serialize};
+
+use super::{ManifestEntry, PlanInfo, SweepDir, SweepError, content_hash, program_hash, run_seed};
+use crate::model::BUILT_IN_URDF;
+use crate::scenario::Scenario;
+
+/// A sweep file.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename = "Sweep", deny_unknown_fields)]
+pub struct SweepFile {
+    /// The sweep's name (default: the file's stem).
+    #[serde(default)]
+    pub name: Option<String>,
+    /// The base scenario, relative to the sweep file (also looked up in `scenarios/`).
+    pub base: PathBuf,
+    /// Overrides applied to the base before anything is varied, as with `--set`.
+    #[serde(default)]
+    pub set: Vec<String>,
+    /// Master seed of the random draws and of every run's seed (default: 0).
+    #[serde(default)]
+    pub seed: u64,
+    /// The axes; the runs are their product.
+    pub vary: Vec<Axis>,
+}
+
+/// One axis of a sweep.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum Axis {
+    Grid { path: String, values: Vec<serde_json::Value> },
+    Linear { path: String, from: f64, to: f64, count: usize },
+    Log { path: String, from: f64, to: f64, count: usize },
+    Zip { axes: Vec<Axis> },
+    Random { count: usize, draws: Vec<Draw> },
+}
+
+/// One randomly drawn parameter.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum Draw {
+    Uniform { path: String, low: f64, high: f64 },
+    Normal { path: String, mean: f64, std: f64, low: f64, high: f64 },
+}
+
+/// SplitMix64: the seed expander of xoshiro (Vigna).
+pub fn splitmix64(x: u64) -> u64 {
+    let mut z = x.wrapping_add(0x9e37_79b9_7f4a_7c15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^ (z >> 31)
+}
+
+/// The portable generator: xoshiro256++ with its state from SplitMix64 of the seed.
+pub struct Draws(Xoshiro256PlusPlus);
+
+impl Draws {
+    pub fn new(seed: u64) -> Draws {
+        let mut bytes = [0u8; 32];
+        let mut s = seed;
+        for chunk in bytes.chunks_mut(8) {
+            s = splitmix64(s);
+            chunk.copy_from_slice(&s.to_le_bytes());
+        }
+        Draws(Xoshiro256PlusPlus::from_seed(bytes))
+    }
+
+    /// A number in [0, 1) from the top 53 bits.
+    pub fn unit(&mut self) -> f64 {
+        (self.0.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+    }
+
+    /// A standard normal number (Box–Muller).
+    pub fn normal(&mut self) -> f64 {
+        let u1 = 1.0 - self.unit();
+        let u2 = self.unit();
+        (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
+    }
+}
+
+/// Most runs a sweep may expand to (a guard against a mistyped count).
+pub const MAX_RUNS: usize = 1_000_000;
+
+/// One axis expanded: the paths it sets and, for each of its values, one value a path.
+struct Expanded {
+    paths: Vec<String>,
+    rows: Vec<Vec<serde_json::Value>>,
+    grid: bool,
+}
+
+fn number(v: f64) -> serde_json::Value {
+    serde_json::Number::from_f64(v).map_or(serde_json::Value::Null, serde_json::Value::Number)
+}
+
+fn expand(axis: &Axis, draws: &mut Draws, file: &Path, place: &str) -> Result<Expanded, SweepError> {
+    let invalid =
+        |problem: String| SweepError::Invalid { file: file.to_path_buf(), problem: format!("{place}: {problem}") };
+    let spaced = |path: &str, from: f64, to: f64, count: usize, log: bool| -> Result<Expanded, SweepError> {
+        if count == 0 || !from.is_finite() || !to.is_finite() {
+            return Err(invalid(format!("`{path}`: give finite ends and a count of at least 1")));
+        }
+        if log && (from <= 0.0 || to <= 0.0) {
+            return Err(invalid(format!("`{path}`: a log range needs positive ends, not {from} to {to}")));
+        }
+        let rows = (0..count)
+            .map(|k| {
+                let u = if count == 1 { 0.0 } else { k as f64 / (count - 1) as f64 };
+                let v = if log { (from.ln() + (to.ln() - from.ln()) * u).exp() } else { from + (to - from) * u };
+                let v = if k + 1 == count && count > 1 {
+                    to
+                } else if k == 0 {
+                    from
+                } else {
+                    v
+                };
+                vec![number(v)]
+            })
+            .collect();
+        Ok(Expanded { paths: vec![path.to_string()], rows, grid: true })
+    };
+    match axis {
+        Axis::Grid { path, values } => {
+            if values.is_empty() {
+                return Err(invalid(format!("`{path}`: a grid needs at least one value")));
+            }
+            Ok(Expanded {
+                paths: vec![path.clone()],
+                rows: values.iter().map(|v| vec![v.clone()]).collect(),
+                grid: true,
+            })
+        }
+        Axis::Linear { path, from, to, count } => spaced(path, *from, *to, *count, false),
+        Axis::Log { path, from, to, count } => spaced(path, *from, *to, *count, true),
+        Axis::Zip { axes } => {
+            let parts: Vec<Expanded> = axes
+                .iter()
+                .enumerate()
+                .map(|(k, a)| expand(a, draws, file, &format!("{place}.axes[{k}]")))
+                .collect::<Result<_, _>>()?;
+            let len = parts.first().map_or(0, |p| p.rows.len());
+            if parts.is_empty() || parts.iter().any(|p| p.rows.len() != len) {
+                let lens: Vec<usize> = parts.iter().map(|p| p.rows.len()).collect();
+                return Err(invalid(format!("zipped axes must have the same number of values, not {lens:?}")));
+            }
+            let paths = parts.iter().flat_map(|p| p.paths.clone()).collect();
+            let rows = (0..len).map(|k| parts.iter().flat_map(|p| p.rows[k].clone()).collect()).collect();
+            Ok(Expanded { paths, rows, grid: true })
+        }
+        Axis::Random { count, draws: list } => {
+            if *count == 0 || list.is_empty() {
+                return Err(invalid("a random axis needs a count of at least 1 and at least one draw".into()));
+            }
+            for d in list {
+                let (path, low, high) = match d {
+                    Draw::Uniform { path, low, high } | Draw::Normal { path, low, high, .. } => (path, *low, *high),
+                };
+                if !(low.is_finite() && high.is_finite() && low <= high) {
+                    return Err(invalid(format!("`{path}`: bounds {low} to {high} must be finite, low ≤ high")));
+                }
+                if let Draw::Normal { mean, std, .. } = d
+                    && !(mean.is_finite() && std.is_finite() && *std >= 0.0)
+                {
+                    return Err(invalid(format!("`{path}`: a normal needs a finite mean and std ≥ 0")));
+                }
+            }
+            let paths = list
+                .iter()
+                .map(|d| match d {
+                    Draw::Uniform { path, .. } | Draw::Normal { path, .. } => path.clone(),
+                })
+                .collect();
+            let mut rows = Vec::with_capacity(*count);
+            for _ in 0..*count {
+                let mut row = Vec::with_capacity(list.len());
+                for d in list {
+                    let v = match *d {
+                        Draw::Uniform { low, high, .. } => low + (high - low) * draws.unit(),
+                        Draw::Normal { mean, std, low, high, .. } => {
+                            let mut v = mean + std * draws.normal();
+                            let mut tries = 0;
+                            while !(low..=high).contains(&v) {
+                                tries += 1;
+                                if tries > 10_000 {
+                                    v = v.clamp(low, high);
+                                    break;
+                                }
+                                v = mean + std * draws.normal();
+                            }
+                            v
+                        }
+                    };
+                    row.push(number(v));
+                }
+                rows.push(row);
+            }
+            Ok(Expanded { paths, rows, grid: false })
+        }
+    }
+}
+
+/// Reads a sweep file.
+pub fn read(file: &Path) -> Result<SweepFile, SweepError> {
+    let text = std::fs::read_to_string(file).map_err(|source| SweepError::Io { file: file.to_path_buf(), source })?;
+    let options = ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME);
+    options.from_str(&text).map_err(|e| SweepError::Syntax {
+        file: file.to_path_buf(),
+        line: e.span.start.line,
+        column: e.span.start.col,
+        message: e.code.to_string(),
+    })
+}
+
+/// The base scenario of a sweep file, found next to it or in `scenarios/`.
+fn base_path(file: &Path, sweep: &SweepFile) -> PathBuf {
+    let next_to = file.parent().unwrap_or(Path::new("")).join(&sweep.base);
+    if next_to.exists() { next_to } else { Path::new("scenarios").join(&sweep.base) }
+}
+
+/// What planning produced.
+#[derive(Clone, Debug)]
+pub struct Planned {
+    pub info: PlanInfo,
+    pub entries: Vec<ManifestEntry>,
+}
+
+/// Expands a sweep file into runs, checking every run against the scenario's schema.
+pub fn expand_file(file: &Path) -> Result<(Planned, Scenario, String), SweepError> {
+    let sweep = read(file)?;
+    let base_file = base_path(file, &sweep);
+    let base = Scenario::load(&base_file, &sweep.set).map_err(Box::new)?;
+    let urdf_text = match &base.scenario.robot.urdf {
+        Some(path) => std::fs::read_to_string(path).map_err(|source| SweepError::Io { file: path.clone(), source })?,
+        None => BUILT_IN_URDF.to_string(),
+    };
+    let mut base_scenario = base.scenario.clone();
+    base_scenario.robot.urdf = Some(PathBuf::from("robot.urdf"));
+
+    // the axes, then their product
+    let mut draws = Draws::new(sweep.seed);
+    let axes: Vec<Expanded> = sweep
+        .vary
+        .iter()
+        .enumerate()
+        .map(|(k, a)| expand(a, &mut draws, file, &format!("vary[{k}]")))
+        .collect::<Result<_, _>>()?;
+    let paths: Vec<String> = axes.iter().flat_map(|a| a.paths.clone()).collect();
+    for (i, p) in paths.iter().enumerate() {
+        if paths[..i].contains(p) {
+            return Err(SweepError::Invalid { file: file.to_path_buf(), problem: format!("`{p}` is varied twice") });
+        }
+    }
+    let total = axes.iter().try_fold(1usize, |n, a| n.checked_mul(a.rows.len())).filter(|&n| n <= MAX_RUNS);
+    let Some(total) = total else {
+        return Err(SweepError::Invalid { file: file.to_path_buf(), problem: format!("more than {MAX_RUNS} runs") });
+    };
+    let width = total.saturating_sub(1).to_string().len().max(4);
+    let urdf_hash = content_hash(urdf_text.as_bytes());
+    let program = program_hash();
+    let mut entries = Vec::with_capacity(total);
+    for index in 0..total {
+        // the row of each axis for this run, the first axis slowest
+        let mut rest = index;
+        let mut picks = vec![0; axes.len()];
+        for (a, axis) in axes.iter().enumerate().rev() {
+            picks[a] = rest % axis.rows.len();
+            rest /= axis.rows.len();
+        }
+        let mut parameters = serde_json::Map::new();
+        let mut scenario = base_scenario.clone();
+        for (a, axis) in axes.iter().enumerate() {
+            for (path, value) in axis.paths.iter().zip(&axis.rows[picks[a]]) {
+                scenario = scenario.with_value(path, value.clone()).map_err(|(path, reason)| {
+                    SweepError::Parameter { file: file.to_path_buf(), place: format!("vary[{a}]"), path, reason }
+                })?;
+                parameters.insert(path.clone(), value.clone());
+            }
+        }
+        entries.push(ManifestEntry {
+            id: format!("{index:0width$}"),
+            parameters,
+            seed: run_seed(sweep.seed, index),
+            scenario_hash: scenario_hash(&scenario),
+            urdf_hash: urdf_hash.clone(),
+            program_hash: program.clone(),
+        });
+    }
+    let name = sweep
+        .name
+        .clone()
+        .unwrap_or_else(|| file.file_stem().map_or("sweep".into(), |s| s.to_string_lossy().into_owned()));
+    let info = PlanInfo {
+        name,
+        parameters: paths,
+        runs: total,
+        seed: sweep.seed,
+        axes: axes.iter().filter(|a| a.grid).map(|a| (a.paths.clone(), a.rows.len())).collect(),
+        program: concat!("dacr ", env!("CARGO_PKG_VERSION")).to_string(),
+    };
+    Ok((Planned { info, entries }, base_scenario, urdf_text))
+}
+
+/// SHA-256 of a scenario's canonical JSON.
+pub fn scenario_hash(scenario: &Scenario) -> String {
+    content_hash(serde_json::to_string(scenario).expect("a scenario serialises").as_bytes())
+}
+
+/// Plans a sweep file into `dir`. A folder that already holds a different sweep is
+/// refused; the same sweep planned again leaves it (and its results) as they are.
+pub fn plan(file: &Path, dir: &Path) -> Result<Planned, SweepError> {
+    let (planned, base, urdf) = expand_file(file)?;
+    let folder = SweepDir::new(dir);
+    let manifest: String =
+        planned.entries.iter().map(|e| serde_json::to_string(e).expect("a manifest entry serialises") + "\n").collect();
+    if folder.manifest().exists() {
+        let existing = std::fs::read_to_string(folder.manifest())
+            .map_err(|source| SweepError::Io { file: folder.manifest(), source })?;
+        if existing == manifest {
+            return Ok(planned);
+        }
+        return Err(SweepError::Invalid {
+            file: folder.manifest(),
+            problem: "the folder holds another sweep; remove it or plan into another folder".into(),
+        });
+    }
+    let write = |path: PathBuf, text: &str| -> Result<(), SweepError> {
+        let tmp = path.with_extension("partial");
+        std::fs::write(&tmp, text).map_err(|source| SweepError::Io { file: tmp.clone(), source })?;
+        std::fs::rename(&tmp, &path).map_err(|source| SweepError::Io { file: path, source })
+    };
+    std::fs::create_dir_all(folder.runs()).map_err(|source| SweepError::Io { file: folder.runs(), source })?;
+    let base_text = ron::ser::to_string_pretty(&base, ron::ser::PrettyConfig::default())
+        .map_err(|e| SweepError::Invalid { file: folder.base(), problem: e.to_string() })?;
+    write(folder.urdf(), &urdf)?;
+    write(folder.base(), &base_text)?;
+    let info = serde_json::to_string_pretty(&planned.info).expect("plan info serialises") + "\n";
+    write(folder.plan(), &info)?;
+    // the manifest last: its presence means the folder is complete
+    write(folder.manifest(), &manifest)?;
+    Ok(planned)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn splitmix64_matches_the_reference_implementation() {
+        // the reference splitmix64.c's first outputs for this state, as published with
+        // the rand_xoshiro crate's tests
+        let mut s: u64 = 1477776061723855037;
+        let mut next = || {
+            let out = splitmix64(s);
+            s = s.wrapping_add(0x9e37_79b9_7f4a_7c15);
+            out
+        };
+        assert_eq!(next(), 1985237415132408290);
+        assert_eq!(next(), 2979275885539914483);
+        assert_eq!(next(), 13511426838097143398);
+    }
+
+    #[test]
+    fn unit_draws_lie_in_zero_one_and_depend_only_on_the_seed() {
+        let a: Vec<f64> = {
+            let mut d = Draws::new(5);
+            (0..100).map(|_| d.unit()).collect()
+        };
+        let b: Vec<f64> = {
+            let mut d = Draws::new(5);
+            (0..100).map(|_| d.unit()).collect()
+        };
+        assert_eq!(a, b);
+        assert!(a.iter().all(|&u| (0.0..1.0).contains(&u)));
+        let mean = a.iter().sum::<f64>() / 100.0;
+        assert!((mean - 0.5).abs() < 0.1, "{mean}");
+    }
+
+    #[test]
+    fn linear_and_log_ranges_include_both_ends() {
+        let mut d = Draws::new(0);
+        let file = Path::new("s.ron");
+        let lin =
+            expand(&Axis::Linear { path: "x".into(), from: 0.01, to: 0.05, count: 5 }, &mut d, file, "a").unwrap();
+        let v: Vec<f64> = lin.rows.iter().map(|r| r[0].as_f64().unwrap()).collect();
+        assert_eq!(v.first(), Some(&0.01));
+        assert_eq!(v.last(), Some(&0.05));
+        assert!((v[2] - 0.03).abs() < 1e-15);
+        let log = expand(&Axis::Log { path: "x".into(), from: 0.01, to: 1.0, count: 3 }, &mut d, file, "a").unwrap();
+        let v: Vec<f64> = log.rows.iter().map(|r| r[0].as_f64().unwrap()).collect();
+        assert_eq!((v[0], v[2]), (0.01, 1.0));
+        assert!((v[1] - 0.1).abs() < 1e-15);
+    }
+
+    #[test]
+    fn normal_draws_stay_within_their_bounds() {
+        let mut d = Draws::new(3);
+        let axis = Axis::Random {
+            count: 500,
+            draws: vec![Draw::Normal { path: "x".into(), mean: 1.0, std: 1.0, low: 0.5, high: 1.5 }],
+        };
+        let e = expand(&axis, &mut d, Path::new("s.ron"), "a").unwrap();
+        assert_eq!(e.rows.len(), 500);
+        assert!(e.rows.iter().all(|r| (0.5..=1.5).contains(&r[0].as_f64().unwrap())));
+    }
+}

@@ -1,0 +1,181 @@
+//! Batch sweeps: the same results however they are run, a killed run resumed to the same
+//! results, bad sweeps refused at plan time with the path and the reason.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::time::{Duration, Instant};
+
+use common::repo_path;
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("dacr-sweep-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+fn dacr(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_dacr")).args(args).current_dir(repo_path("")).output().unwrap()
+}
+
+fn fixture(name: &str) -> String {
+    repo_path(&format!("tests/fixtures/sweeps/{name}")).display().to_string()
+}
+
+fn ok(output: &Output) -> String {
+    let text = format!("{}{}", String::from_utf8_lossy(&output.stdout), String::from_utf8_lossy(&output.stderr));
+    assert!(output.status.success(), "{text}");
+    text
+}
+
+fn results(dir: &Path) -> Vec<u8> {
+    std::fs::read(dir.join("results.csv")).unwrap()
+}
+
+#[test]
+fn the_manifest_has_every_run_with_its_parameters_seed_and_hashes() {
+    let dir = scratch("manifest");
+    ok(&dacr(&["sweep", "plan", &fixture("small.ron"), "--out", dir.to_str().unwrap()]));
+    let manifest = std::fs::read_to_string(dir.join("manifest.jsonl")).unwrap();
+    let lines: Vec<serde_json::Value> = manifest.lines().map(|l| serde_json::from_str(l).unwrap()).collect();
+    assert_eq!(lines.len(), 2 * 2 * 2);
+    let ids: Vec<&str> = lines.iter().map(|l| l["id"].as_str().unwrap()).collect();
+    assert_eq!(ids, ["0000", "0001", "0002", "0003", "0004", "0005", "0006", "0007"]);
+    for line in &lines {
+        let p = line["parameters"].as_object().unwrap();
+        assert_eq!(p.len(), 4, "{p:?}");
+        // the zipped pair moves together
+        assert_eq!(p["trajectory.points.1.0"].as_f64().unwrap(), -p["trajectory.points.1.3"].as_f64().unwrap());
+        let clearance = p["clearance.arm_arm"].as_f64().unwrap();
+        assert!((0.1..0.5).contains(&clearance));
+        for key in ["scenario_hash", "urdf_hash", "program_hash"] {
+            assert!(line[key].as_str().unwrap().starts_with("sha256:"), "{key}");
+        }
+    }
+    // the per-run seeds depend on the run only, and planning again gives the same bytes
+    let seeds: std::collections::BTreeSet<u64> = lines.iter().map(|l| l["seed"].as_u64().unwrap()).collect();
+    assert_eq!(seeds.len(), 8);
+    let again = scratch("manifest-again");
+    ok(&dacr(&["sweep", "plan", &fixture("small.ron"), "--out", again.to_str().unwrap()]));
+    assert_eq!(std::fs::read_to_string(again.join("manifest.jsonl")).unwrap(), manifest);
+    // planning into the same folder again is harmless
+    ok(&dacr(&["sweep", "plan", &fixture("small.ron"), "--out", dir.to_str().unwrap()]));
+    let _ = std::fs::remove_dir_all(&dir);
+    let _ = std::fs::remove_dir_all(&again);
+}
+
+#[test]
+fn results_are_byte_identical_with_one_or_two_jobs_and_one_or_three_shards() {
+    let one = scratch("jobs1");
+    ok(&dacr(&["sweep", &fixture("small.ron"), "--out", one.to_str().unwrap(), "--jobs", "1"]));
+    let two = scratch("jobs2");
+    ok(&dacr(&["sweep", &fixture("small.ron"), "--out", two.to_str().unwrap(), "--jobs", "2"]));
+    assert_eq!(results(&one), results(&two), "--jobs 1 and --jobs 2 differ");
+    let sharded = scratch("shards");
+    ok(&dacr(&["sweep", "plan", &fixture("small.ron"), "--out", sharded.to_str().unwrap()]));
+    for shard in ["0/3", "1/3", "2/3"] {
+        ok(&dacr(&["sweep", "run", sharded.to_str().unwrap(), "--shard", shard, "--jobs", "1"]));
+    }
+    ok(&dacr(&["sweep", "merge", sharded.to_str().unwrap()]));
+    assert_eq!(results(&one), results(&sharded), "1 shard and 3 shards differ");
+    // the synchronous swings collide, the late ones do not: the results say so
+    let csv = String::from_utf8(results(&one)).unwrap();
+    assert!(csv.lines().skip(1).all(|l| l.contains(",completed,")), "{csv}");
+    for dir in [one, two, sharded] {
+        let _ = std::fs::remove_dir_all(dir);
+    }
+}
+
+#[test]
+fn a_sweep_killed_partway_resumes_to_the_same_results() {
+    let clean = scratch("clean");
+    ok(&dacr(&["sweep", &fixture("small.ron"), "--out", clean.to_str().unwrap(), "--jobs", "1"]));
+
+    let dir = scratch("killed");
+    ok(&dacr(&["sweep", "plan", &fixture("small.ron"), "--out", dir.to_str().unwrap()]));
+    let mut child = Command::new(env!("CARGO_BIN_EXE_dacr"))
+        .args(["sweep", "run", dir.to_str().unwrap(), "--jobs", "1"])
+        .current_dir(repo_path(""))
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let done = |dir: &Path| {
+        std::fs::read_dir(dir.join("runs"))
+            .unwrap()
+            .filter(|e| e.as_ref().unwrap().path().join("run.json").exists())
+            .count()
+    };
+    let start = Instant::now();
+    while done(&dir) < 2 && start.elapsed() < Duration::from_secs(60) {
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let before = done(&dir);
+    assert!((2..8).contains(&before), "killed after {before} of 8 runs");
+    // every run folder in place is whole
+    for entry in std::fs::read_dir(dir.join("runs")).unwrap() {
+        let path = entry.unwrap().path();
+        let name = path.file_name().unwrap().to_string_lossy().into_owned();
+        if !name.starts_with('.') {
+            assert!(path.join("run.json").exists() && path.join("summary.json").exists(), "{name} is torn");
+        }
+    }
+    // merging now lists the missing runs and fails
+    let merge = dacr(&["sweep", "merge", dir.to_str().unwrap()]);
+    assert!(!merge.status.success());
+    assert!(String::from_utf8_lossy(&merge.stdout).contains("missing"));
+    // resuming does only what is missing
+    let resumed = ok(&dacr(&["sweep", "run", dir.to_str().unwrap(), "--jobs", "1"]));
+    assert!(resumed.contains(&format!("{before} skipped")), "{resumed}");
+    ok(&dacr(&["sweep", "merge", dir.to_str().unwrap()]));
+    assert_eq!(results(&clean), results(&dir));
+    let _ = std::fs::remove_dir_all(&clean);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_path_that_does_not_exist_or_a_value_of_the_wrong_type_is_refused_at_plan_time() {
+    for (name, needles) in [
+        ("bad_path.ron", vec!["vary[0]", "controller.gainz", "no field `gainz`"]),
+        ("bad_type.ron", vec!["vary[0]", "rail_speed", "expected f64"]),
+    ] {
+        let dir = scratch(name);
+        let out = dacr(&["sweep", "plan", &fixture(name), "--out", dir.to_str().unwrap()]);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{name}: {stderr}");
+        for needle in needles {
+            assert!(stderr.contains(needle), "{name}: `{needle}` missing from {stderr}");
+        }
+        assert!(!dir.join("manifest.jsonl").exists(), "{name}: a refused plan wrote a manifest");
+    }
+}
+
+#[test]
+fn a_failing_run_is_recorded_with_its_reason_and_the_others_complete() {
+    let dir = scratch("failing");
+    let out = dacr(&["sweep", &fixture("failing_run.ron"), "--out", dir.to_str().unwrap(), "--jobs", "2"]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(1), "{stdout}");
+    assert!(stdout.contains("failed 0001") && stdout.contains("duration"), "{stdout}");
+    let csv = std::fs::read_to_string(dir.join("results.csv")).unwrap();
+    assert!(csv.lines().nth(1).unwrap().contains(",completed,"), "{csv}");
+    assert!(csv.lines().nth(2).unwrap().contains(",failed,"), "{csv}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn every_shipped_sweep_file_expands() {
+    let mut count = 0;
+    for entry in std::fs::read_dir(repo_path("scenarios")).unwrap() {
+        let path = entry.unwrap().path();
+        if path.file_name().unwrap().to_string_lossy().starts_with("sweep_") {
+            let (planned, _, _) = dacr::sweep::plan::expand_file(&path).unwrap_or_else(|e| panic!("{e}"));
+            assert!(planned.info.runs > 0);
+            count += 1;
+        }
+    }
+    assert!(count >= 3);
+}

@@ -58,6 +58,9 @@ pub enum ControlError {
         #[source]
         source: PseudoInverseError,
     },
+    /// A commanded rate that is not finite.
+    #[error("the controller diverged at t = {t:.2} s: the rate of joint `{joint}` is {value}")]
+    NonFinite { t: f64, joint: String, value: f64 },
 }
 
 /// One control step of Eq. (10) at time `t` from the measured state.
@@ -115,6 +118,9 @@ pub fn command(model: &Model, state: &JointState, t: f64) -> Result<ControlStep,
             rate_scale = rate_scale.min(limit / rates[d].abs());
         }
     }
+    if let Some(d) = (0..n).find(|&d| !rates[d].is_finite()) {
+        return Err(ControlError::NonFinite { t, joint: robot.dofs[d].name.clone(), value: rates[d] });
+    }
     let mut q_dot: Vec<f64> = (0..n).map(|d| if arm(d) { rates[d] * rate_scale } else { 0.0 }).collect();
     q_dot[robot.rail] = target.q_dot[robot.rail];
     Ok(ControlStep {
@@ -126,4 +132,41 @@ pub fn command(model: &Model, state: &JointState, t: f64) -> Result<ControlStep,
         min_singular_value,
         rate_scale,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenario::Scenario;
+
+    #[test]
+    fn a_non_finite_measurement_is_an_error_not_a_nan_command() {
+        let file = Scenario::from_ron_str("(duration: 1.0)", std::path::Path::new("test.ron"), &[]).unwrap();
+        let model = Model::build(&file).unwrap();
+        let mut q = model.initial.clone();
+        q[2] = f64::NAN;
+        let state = JointState { t: 0.0, q, q_dot: vec![0.0; 7] };
+        assert!(command(&model, &state, 0.0).is_err());
+    }
+
+    #[test]
+    fn on_the_path_the_error_is_zero_and_the_command_is_the_planned_rate() {
+        let file = Scenario::from_ron_str("(initial: (joints: None))", std::path::Path::new("test.ron"), &[]).unwrap();
+        let model = Model::build(&file).unwrap();
+        let t = 5.0;
+        let target = model.reference.at(t);
+        let state = JointState { t, q: target.q.clone(), q_dot: target.q_dot.clone() };
+        let step = command(&model, &state, t).unwrap();
+        assert!(step.error.norm() < 1e-12, "{}", step.error);
+        // the secant over the period and the midpoint Jacobian reproduce the plan's step
+        let next = model.reference.at(t + model.control_period);
+        for d in 1..7 {
+            let planned = (next.q[d] - target.q[d]) / model.control_period;
+            assert!(
+                (step.command.q_dot[d] - planned).abs() < 2e-3,
+                "joint {d}: {} vs {planned}",
+                step.command.q_dot[d]
+            );
+        }
+    }
 }

@@ -12,6 +12,7 @@
 pub(crate) mod chain;
 pub mod controller;
 pub mod error;
+pub mod guard;
 pub mod ik;
 pub mod kinematics;
 pub mod laneway;

@@ -25,11 +25,13 @@ enum Command {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    let outcome = match cli.command {
+    dacr::guard::quiet_panics();
+    let outcome = dacr::guard::catch(|| match cli.command {
         Command::Scenario(args) => commands::scenario::run(&args),
         Command::Sweep(args) => commands::sweep::run(&args),
         Command::Kinematics(args) => commands::kinematics::run(&args),
-    };
+    })
+    .unwrap_or_else(|message| Err(anyhow::anyhow!("internal error: {message}")));
     match outcome {
         Ok(code) => code,
         Err(error) => {

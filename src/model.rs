@@ -22,8 +22,19 @@ pub const BUILT_IN_URDF: &str = include_str!("../urdf/dacr.urdf");
 /// How the built-in URDF is named in messages.
 pub const BUILT_IN_URDF_NAME: &str = "urdf/dacr.urdf (built in)";
 
-/// Longest run accepted, in control steps (a guard against a mistyped duration).
-pub const MAX_CONTROL_STEPS: usize = 10_000_000;
+/// Highest control rate accepted, Hz.
+pub const MAX_CONTROL_RATE: f64 = 1000.0;
+
+/// Smallest physics step accepted, s.
+pub const MIN_PHYSICS_STEP: f64 = 1e-4;
+
+/// Most physics steps a run may take (a guard against a mistyped step or duration:
+/// about 20 minutes of computing).
+pub const MAX_PHYSICS_STEPS: usize = 100_000_000;
+
+/// Longest run accepted, in control steps (a guard against a mistyped duration: a
+/// million steps, 28 hours at 10 Hz, keep about 400 MB of samples).
+pub const MAX_CONTROL_STEPS: usize = 1_000_000;
 
 /// The controller's settings, checked.
 #[derive(Clone, Debug, PartialEq)]
@@ -111,13 +122,16 @@ impl Model {
 
         // rates and steps
         let control_rate = finite("control_rate", s.control_rate)?;
-        if control_rate <= 0.0 {
-            return Err(invalid("control_rate", format!("{control_rate} Hz; give a positive rate, e.g. 10")));
+        if control_rate <= 0.0 || control_rate > MAX_CONTROL_RATE {
+            return Err(invalid(
+                "control_rate",
+                format!("{control_rate} Hz; give a rate in (0, {MAX_CONTROL_RATE}], e.g. 10"),
+            ));
         }
         let control_period = 1.0 / control_rate;
         let physics_step = finite("physics_step", s.physics_step)?;
-        if physics_step <= 0.0 || physics_step > 0.01 + 1e-12 {
-            return Err(invalid("physics_step", format!("{physics_step} s; it must be in (0, 0.01]")));
+        if !(MIN_PHYSICS_STEP - 1e-15..=0.01 + 1e-12).contains(&physics_step) {
+            return Err(invalid("physics_step", format!("{physics_step} s; it must be in [{MIN_PHYSICS_STEP}, 0.01]")));
         }
         let ratio = control_period / physics_step;
         let substeps = ratio.round() as usize;
@@ -287,6 +301,14 @@ impl Model {
                 format!("{duration} s is {control_steps} control steps; the most is {MAX_CONTROL_STEPS}"),
             ));
         }
+        if control_steps.saturating_mul(substeps) > MAX_PHYSICS_STEPS {
+            return Err(invalid(
+                "duration",
+                format!(
+                    "{duration} s at a {physics_step} s physics step is more than {MAX_PHYSICS_STEPS} physics steps"
+                ),
+            ));
+        }
         if let Some(point) = first_unreachable(&reference, &robot, control_period, control_steps) {
             return Err(invalid("trajectory", point));
         }
@@ -351,9 +373,20 @@ impl Model {
             return Err(invalid("controller.damping", format!("{damping}; λ must not be negative")));
         }
 
-        // the laneway and the clearances
+        // the laneway, which must hold the robot where it starts, and the clearances
         if let Some(l) = &s.laneway {
             check_laneway(l).map_err(|(field, problem)| invalid(&format!("laneway.{field}"), problem))?;
+            let poses = crate::kinematics::link_poses(&robot, &initial);
+            if let Some((link, surface, depth)) =
+                crate::laneway::start_intrusion(&crate::laneway::surfaces(l), &robot, &poses)
+            {
+                return Err(invalid(
+                    "laneway",
+                    format!(
+                        "at the start pose link `{link}` is {depth:.3} m into the {surface}; move the laneway's walls or change initial.joints"
+                    ),
+                ));
+            }
         }
         for (field, v) in [("clearance.arm_arm", s.clearance.arm_arm), ("clearance.arm_wall", s.clearance.arm_wall)] {
             finite(field, v)?;
@@ -496,7 +529,7 @@ mod tests {
         let message = build("(physics_step: 0.003)").unwrap_err().to_string();
         assert!(message.contains("physics_step") && message.contains("does not divide"), "{message}");
         let message = build("(physics_step: 0.02)").unwrap_err().to_string();
-        assert!(message.contains("(0, 0.01]"), "{message}");
+        assert!(message.contains("[0.0001, 0.01]"), "{message}");
     }
 
     #[test]

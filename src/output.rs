@@ -2,9 +2,10 @@
 //!
 //! A run writes into a staging folder next to its output folder; `commit` then swaps
 //! it in with two renames. A run killed at any moment leaves the previous complete
-//! output or none, never a truncated file. `prepare` creates the staging folder and
-//! writes a placeholder of the expected size before any simulation starts, so an
-//! unwritable folder or a full disk is reported at once. Files are not fsync'ed: the
+//! output or none, never a truncated file. `prepare` creates the staging folder, checks
+//! that the file system has room for the expected size and that a file can be written
+//! there, before any simulation starts, so an unwritable folder or a full disk is
+//! reported at once. Files are not fsync'ed: the
 //! renames make them safe against a killed process (the kernel keeps what was
 //! written), which is the failure a long sweep on a shared machine meets.
 
@@ -43,19 +44,18 @@ impl Staging {
             std::fs::remove_dir_all(&staging).map_err(error(&staging, "cannot clear an old staging folder"))?;
         }
         std::fs::create_dir(&staging).map_err(error(&staging, "cannot create the staging folder"))?;
-        let probe = staging.join(".space-check");
-        let room = (|| {
-            let mut f = std::fs::File::create(&probe)?;
-            let chunk = vec![0u8; 1 << 16];
-            let mut left = expected_bytes;
-            while left > 0 {
-                let n = left.min(chunk.len());
-                f.write_all(&chunk[..n])?;
-                left -= n;
+        // the room on the file system, then a probe write into the staging folder
+        let probe = staging.join(".write-check");
+        let room = fs4::available_space(&staging).and_then(|available| {
+            if available < expected_bytes as u64 {
+                return Err(std::io::Error::new(
+                    std::io::ErrorKind::StorageFull,
+                    format!("{available} bytes free, {expected_bytes} needed"),
+                ));
             }
-            drop(f);
+            std::fs::write(&probe, b"dacr")?;
             std::fs::remove_file(&probe)
-        })();
+        });
         if let Err(source) = room {
             let _ = std::fs::remove_dir_all(&staging);
             return Err(OutputError {
@@ -141,6 +141,17 @@ mod tests {
         staging.write("summary.json", b"new").unwrap();
         staging.abandon();
         assert_eq!(std::fs::read_to_string(target.join("summary.json")).unwrap(), "previous");
+        let _ = std::fs::remove_dir_all(&root);
+    }
+
+    #[test]
+    fn an_output_larger_than_the_free_space_is_refused_before_any_work() {
+        let root = scratch("full");
+        let error = Staging::prepare(&root.join("run"), usize::MAX / 2).unwrap_err();
+        let message =
+            format!("{error}: {}", std::error::Error::source(&error).map(|s| s.to_string()).unwrap_or_default());
+        assert!(message.contains("does not fit") && message.contains("bytes free"), "{message}");
+        assert!(!root.join("run").exists());
         let _ = std::fs::remove_dir_all(&root);
     }
 

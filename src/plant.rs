@@ -70,7 +70,16 @@ pub enum PlantError {
     /// A joint coordinate or rate that is not finite.
     #[error("the physics diverged: joint `{joint}` is {value}")]
     NonFinite { joint: String, value: f64 },
+    /// A joint further past its limit than the physics' limits allow.
+    #[error(
+        "joint `{joint}` = {value} is past its range [{lower}, {upper}] by more than {tolerance} (the drives cannot hold the load, or the physics is unstable)"
+    )]
+    PastLimit { joint: String, value: f64, lower: f64, upper: f64, tolerance: f64 },
 }
+
+/// How far past a limit a joint may go (m or rad) before the run is stopped: the
+/// physics' limits are reactive and may overshoot by about a step's motion.
+pub const LIMIT_TOLERANCE: f64 = 0.02;
 
 /// Where one of our columns lives in rapier's multibody.
 #[derive(Clone, Copy, Debug)]
@@ -90,6 +99,8 @@ pub struct Plant {
     bodies: Vec<RigidBodyHandle>,
     rail: usize,
     dof_names: Vec<String>,
+    /// Position ranges the physics enforces, by column (the rail's may be locked).
+    ranges: Vec<(f64, f64)>,
     t: f64,
     dt: f64,
 }
@@ -222,6 +233,18 @@ impl Plant {
         multibody.forward_kinematics(&world.bodies, false);
         multibody.update_rigid_bodies(&mut world.bodies, true);
 
+        let ranges = robot
+            .dofs
+            .iter()
+            .enumerate()
+            .map(|(d, dof)| {
+                if d == robot.rail && model.mode == Mode::Mode1 {
+                    (model.initial[d], model.initial[d])
+                } else {
+                    (dof.limits.lower, dof.limits.upper)
+                }
+            })
+            .collect();
         Ok(Plant {
             world,
             handle,
@@ -229,6 +252,7 @@ impl Plant {
             bodies,
             rail: robot.rail,
             dof_names: robot.dofs.iter().map(|d| d.name.clone()).collect(),
+            ranges,
             t: 0.0,
             dt: model.physics_step,
         })
@@ -284,18 +308,34 @@ impl Plant {
     pub fn step(&mut self) -> Result<(), PlantError> {
         self.world.step();
         self.t += self.dt;
+        self.health()
+    }
+
+    /// Whether the physics is still sound: nothing quarantined, every joint finite and
+    /// within its range (to `LIMIT_TOLERANCE`).
+    pub fn health(&self) -> Result<(), PlantError> {
         let quarantined = self.world.quarantine().bodies().len();
         if quarantined > 0 {
             return Err(PlantError::Quarantined(quarantined));
         }
         let mb = self.multibody();
         let velocity = mb.generalized_velocity();
-        for (slot, name) in self.slots.iter().zip(&self.dof_names) {
+        for ((slot, name), &(lower, upper)) in self.slots.iter().zip(&self.dof_names).zip(&self.ranges) {
             let q = mb.link(slot.link).expect("a link").joint().coords()[slot.axis as usize];
             for value in [q, velocity[slot.assembly]] {
                 if !value.is_finite() {
                     return Err(PlantError::NonFinite { joint: name.clone(), value: value as f64 });
                 }
+            }
+            let q = q as f64;
+            if q < lower - LIMIT_TOLERANCE || q > upper + LIMIT_TOLERANCE {
+                return Err(PlantError::PastLimit {
+                    joint: name.clone(),
+                    value: q,
+                    lower,
+                    upper,
+                    tolerance: LIMIT_TOLERANCE,
+                });
             }
         }
         Ok(())
@@ -336,4 +376,45 @@ pub fn pose_to_f64(pose: &rapier3d::math::Pose) -> Pose {
 /// A limit as rapier takes it: a lifted (infinite) bound becomes a far one.
 fn bound(v: f64) -> f32 {
     (v as f32).clamp(-1e6, 1e6)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenario::Scenario;
+
+    fn model() -> Model {
+        let file = Scenario::from_ron_str("(duration: 1.0)", std::path::Path::new("test.ron"), &[]).unwrap();
+        Model::build(&file).unwrap()
+    }
+
+    #[test]
+    fn a_non_finite_joint_rate_stops_the_physics_with_the_joint_named() {
+        let model = model();
+        let mut plant = Plant::new(&model).unwrap();
+        plant.step().unwrap();
+        // fault injection: a NaN rate on the left pitch joint
+        let slot = plant.slots[2];
+        let (mb, _) = plant.world.multibody_joints.get_mut(plant.handle).unwrap();
+        mb.generalized_velocity_mut()[slot.assembly] = f32::NAN;
+        let error = plant.step().unwrap_err();
+        let message = error.to_string();
+        assert!(matches!(error, PlantError::NonFinite { .. } | PlantError::Quarantined(_)), "{message}");
+        assert!(message.contains("diverged"), "{message}");
+    }
+
+    #[test]
+    fn a_joint_pushed_past_its_limit_stops_the_physics() {
+        let model = model();
+        let mut plant = Plant::new(&model).unwrap();
+        // fault injection: move the left boom 10 cm past its upper limit
+        let slot = plant.slots[3];
+        let (mb, _) = plant.world.multibody_joints.get_mut(plant.handle).unwrap();
+        let mut displacement = vec![0.0f32; mb.ndofs()];
+        displacement[slot.assembly] = (4.88 - model.initial[3] + 0.1) as f32;
+        mb.apply_displacements(&displacement);
+        mb.forward_kinematics(&plant.world.bodies, false);
+        let error = plant.health().unwrap_err();
+        assert!(matches!(error, PlantError::PastLimit { ref joint, .. } if joint == "left_boom"), "{error}");
+    }
 }

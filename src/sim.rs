@@ -72,54 +72,74 @@ pub struct Run {
 /// Runs a model to the end (or to its first failure). `progress` is told each control
 /// step as it completes.
 pub fn run(model: &Model, progress: &mut dyn FnMut(usize)) -> Run {
-    let mut samples = Vec::with_capacity(model.control_steps);
-    let mut monitor = Monitor::new(model);
-    let mut physics_steps = 0;
-    let stop = |outcome: Outcome, samples, physics_steps, monitor: Monitor| Run {
-        samples,
-        outcome,
-        physics_steps,
-        monitor: monitor.finish(),
+    let mut state = State {
+        samples: Vec::with_capacity(model.control_steps.min(100_000)),
+        monitor: Some(Monitor::new(model)),
+        physics_steps: 0,
+        t: 0.0,
     };
-    let mut plant = match Plant::new(model) {
-        Ok(plant) => plant,
-        Err(e) => return stop(Outcome::Failed { step: 0, t: 0.0, cause: e.to_string() }, samples, 0, monitor),
+    // a panic in the physics or the geometry ends the run like any failure
+    let outcome = match crate::guard::catch(|| state.go(model, progress)) {
+        Ok(outcome) => outcome,
+        Err(message) => Outcome::Failed {
+            step: state.samples.len(),
+            t: state.t,
+            cause: format!("internal error on the input {}: {message}", model.file.display()),
+        },
     };
-    let dt = model.physics_step;
-    let mut poses = Vec::with_capacity(model.robot.links.len());
-    plant.link_poses_f32(&mut poses);
-    monitor.check(0.0, &poses, true);
-    for k in 0..model.control_steps {
-        let t = k as f64 * model.control_period;
+    let monitor = state.monitor.take().map(Monitor::finish).unwrap_or_default();
+    Run { samples: state.samples, outcome, physics_steps: state.physics_steps, monitor }
+}
 
-        // sample the plant; solve Eq. (10)
-        let state = plant.read();
-        let control = match controller::command(model, &state, t) {
-            Ok(control) => control,
-            Err(e) => {
-                let outcome = Outcome::Failed { step: k, t, cause: e.to_string() };
-                return stop(outcome, samples, physics_steps, monitor);
-            }
+/// What the loop has gathered so far (kept when a run fails).
+struct State {
+    samples: Vec<Sample>,
+    monitor: Option<Monitor>,
+    physics_steps: usize,
+    /// Time of the last physics step, s.
+    t: f64,
+}
+
+impl State {
+    fn go(&mut self, model: &Model, progress: &mut dyn FnMut(usize)) -> Outcome {
+        let mut plant = match Plant::new(model) {
+            Ok(plant) => plant,
+            Err(e) => return Outcome::Failed { step: 0, t: 0.0, cause: e.to_string() },
         };
-        samples.push(sample(model, k, t, &state.q, &state.q_dot, &control));
+        let monitor = self.monitor.as_mut().expect("a monitor until the end");
+        let dt = model.physics_step;
+        let mut poses = Vec::with_capacity(model.robot.links.len());
+        plant.link_poses_f32(&mut poses);
+        monitor.check(0.0, &poses, true);
+        for k in 0..model.control_steps {
+            let t = k as f64 * model.control_period;
 
-        // hold the command for the physics steps; the rail follows its feed; check clearances
-        plant.apply(&control.command);
-        for i in 1..=model.substeps {
-            let now = t + i as f64 * dt;
-            let rail = model.reference.rail_start + model.reference.rail_speed * now;
-            plant.drive_rail(rail, model.reference.rail_speed);
-            if let Err(e) = plant.step() {
-                let outcome = Outcome::Failed { step: k, t: plant.time(), cause: describe(&e) };
-                return stop(outcome, samples, physics_steps, monitor);
+            // sample the plant; solve Eq. (10)
+            let state = plant.read();
+            let control = match controller::command(model, &state, t) {
+                Ok(control) => control,
+                Err(e) => return Outcome::Failed { step: k, t, cause: e.to_string() },
+            };
+            self.samples.push(sample(model, k, t, &state.q, &state.q_dot, &control));
+
+            // hold the command for the physics steps; the rail follows its feed; check clearances
+            plant.apply(&control.command);
+            for i in 1..=model.substeps {
+                let now = t + i as f64 * dt;
+                let rail = model.reference.rail_start + model.reference.rail_speed * now;
+                plant.drive_rail(rail, model.reference.rail_speed);
+                self.t = now;
+                if let Err(e) = plant.step() {
+                    return Outcome::Failed { step: k, t: now, cause: describe(&e) };
+                }
+                self.physics_steps += 1;
+                plant.link_poses_f32(&mut poses);
+                monitor.check(now, &poses, i == model.substeps);
             }
-            physics_steps += 1;
-            plant.link_poses_f32(&mut poses);
-            monitor.check(now, &poses, i == model.substeps);
+            progress(k + 1);
         }
-        progress(k + 1);
+        Outcome::Completed
     }
-    stop(Outcome::Completed, samples, physics_steps, monitor)
 }
 
 fn describe(e: &PlantError) -> String {

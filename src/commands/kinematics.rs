@@ -66,22 +66,22 @@ pub fn run(args: &KinematicsArgs) -> Result<ExitCode> {
         singular_values: svd.singular_values.clone(),
     };
     if args.json {
-        println!("{}", serde_json::to_string(&report)?);
+        say!("{}", serde_json::to_string(&report)?);
         return Ok(ExitCode::SUCCESS);
     }
     let f3 = |v: [f64; 3]| format!("[{:9.4} {:9.4} {:9.4}]", v[0], v[1], v[2]);
-    println!("robot {} from {}", robot.name, robot.file.display());
-    println!("q ({})", robot.dof_names());
-    println!("  = {}", q.iter().map(|v| format!("{v}")).collect::<Vec<_>>().join(", "));
-    println!("left head centre         {} m", f3(report.head_left));
-    println!("right head centre        {} m", f3(report.head_right));
-    println!("relative position 3p6    {} m (right head in the left head's frame)", f3(report.relative_position));
-    println!("relative rotation vector {} rad", f3(report.relative_rotation_vector));
-    println!("relative Jacobian J_R (rows: rate of 3p6, relative angular velocity; columns: {})", robot.dof_names());
+    say!("robot {} from {}", robot.name, robot.file.display());
+    say!("q ({})", robot.dof_names());
+    say!("  = {}", q.iter().map(|v| format!("{v}")).collect::<Vec<_>>().join(", "));
+    say!("left head centre         {} m", f3(report.head_left));
+    say!("right head centre        {} m", f3(report.head_right));
+    say!("relative position 3p6    {} m (right head in the left head's frame)", f3(report.relative_position));
+    say!("relative rotation vector {} rad", f3(report.relative_rotation_vector));
+    say!("relative Jacobian J_R (rows: rate of 3p6, relative angular velocity; columns: {})", robot.dof_names());
     for row in &report.relative_jacobian {
-        println!("  {}", row.iter().map(|v| format!("{v:9.4}")).collect::<Vec<_>>().join(" "));
+        say!("  {}", row.iter().map(|v| format!("{v:9.4}")).collect::<Vec<_>>().join(" "));
     }
-    println!(
+    say!(
         "singular values          {}",
         report.singular_values.iter().map(|v| format!("{v:.6}")).collect::<Vec<_>>().join(" ")
     );

@@ -132,7 +132,7 @@ pub fn run(args: &ScenarioArgs) -> Result<ExitCode> {
     };
     match &run.outcome {
         Outcome::Completed => {
-            println!(
+            say!(
                 "{}: completed {} control steps ({:.1} s simulated, {} physics steps) in {:.3} s; {converged}{tail}{clearances} -> {}",
                 model.name,
                 summary.control_steps,
@@ -149,7 +149,7 @@ pub fn run(args: &ScenarioArgs) -> Result<ExitCode> {
             Ok(if failing { ExitCode::from(3) } else { ExitCode::SUCCESS })
         }
         Outcome::Failed { step, t, cause } => {
-            println!(
+            say!(
                 "{}: FAILED at control step {step} (t = {t:.2} s): {cause}; the {} samples before it are in {}",
                 model.name,
                 run.samples.len(),

@@ -60,7 +60,7 @@ pub fn run(args: &SweepArgs) -> Result<ExitCode> {
         Some(SweepAction::Plan { file, out }) => {
             let dir = default_dir(file, out);
             let planned = dacr::sweep::plan::plan(&find(file), &dir)?;
-            println!(
+            say!(
                 "{}: {} runs planned -> {}",
                 planned.info.name,
                 planned.info.runs,
@@ -79,7 +79,7 @@ pub fn run(args: &SweepArgs) -> Result<ExitCode> {
             let Some(file) = &args.file else { bail!("give a sweep file, or one of plan, run, merge (see --help)") };
             let dir = default_dir(file, &args.out);
             let planned = dacr::sweep::plan::plan(&find(file), &dir)?;
-            println!("{}: {} runs planned in {}", planned.info.name, planned.info.runs, dir.display());
+            say!("{}: {} runs planned in {}", planned.info.name, planned.info.runs, dir.display());
             run_shard(&dir, Shard::ALL, args.jobs)?;
             merge(&dir)
         }
@@ -127,7 +127,7 @@ fn run_shard(dir: &Path, shard: Shard, jobs: Option<usize>) -> Result<()> {
         bar.finish_and_clear();
     }
     let ran = report.done + report.failed;
-    println!(
+    say!(
         "sweep shard {}/{}: {} runs done, {} failed, {} skipped (already there) in {:.2} s with {jobs} jobs ({:.1} runs/s)",
         shard.index,
         shard.count,
@@ -142,17 +142,17 @@ fn run_shard(dir: &Path, shard: Shard, jobs: Option<usize>) -> Result<()> {
 
 fn merge(dir: &Path) -> Result<ExitCode> {
     let merged = dacr::sweep::merge::merge(dir)?;
-    println!(
+    say!(
         "sweep merge: {} of {} runs completed -> {}",
         merged.completed,
         merged.runs,
         dir.join("results.csv").display()
     );
     if !merged.missing.is_empty() {
-        println!("missing ({}): {}", merged.missing.len(), merged.missing.join(" "));
+        say!("missing ({}): {}", merged.missing.len(), merged.missing.join(" "));
     }
     for (id, reason) in &merged.failed {
-        println!("failed {id}: {reason}");
+        say!("failed {id}: {reason}");
     }
     Ok(if merged.is_complete() { ExitCode::SUCCESS } else { ExitCode::from(1) })
 }

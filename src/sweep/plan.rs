@@ -102,7 +102,7 @@ impl Draws {
 }
 
 /// Most runs a sweep may expand to (a guard against a mistyped count).
-pub const MAX_RUNS: usize = 1_000_000;
+pub const MAX_RUNS: usize = 100_000;
 
 /// One axis expanded: the paths it sets and, for each of its values, one value a path.
 struct Expanded {
@@ -115,12 +115,12 @@ fn number(v: f64) -> serde_json::Value {
     serde_json::Number::from_f64(v).map_or(serde_json::Value::Null, serde_json::Value::Number)
 }
 
-fn expand(axis: &Axis, draws: &mut Draws, file: &Path, place: &str) -> Result<Expanded, SweepError> {
+fn expand_axis(axis: &Axis, draws: &mut Draws, file: &Path, place: &str) -> Result<Expanded, SweepError> {
     let invalid =
         |problem: String| SweepError::Invalid { file: file.to_path_buf(), problem: format!("{place}: {problem}") };
     let spaced = |path: &str, from: f64, to: f64, count: usize, log: bool| -> Result<Expanded, SweepError> {
-        if count == 0 || !from.is_finite() || !to.is_finite() {
-            return Err(invalid(format!("`{path}`: give finite ends and a count of at least 1")));
+        if count == 0 || count > MAX_RUNS || !from.is_finite() || !to.is_finite() {
+            return Err(invalid(format!("`{path}`: give finite ends and a count from 1 to {MAX_RUNS}")));
         }
         if log && (from <= 0.0 || to <= 0.0) {
             return Err(invalid(format!("`{path}`: a log range needs positive ends, not {from} to {to}")));
@@ -158,7 +158,7 @@ fn expand(axis: &Axis, draws: &mut Draws, file: &Path, place: &str) -> Result<Ex
             let parts: Vec<Expanded> = axes
                 .iter()
                 .enumerate()
-                .map(|(k, a)| expand(a, draws, file, &format!("{place}.axes[{k}]")))
+                .map(|(k, a)| expand_axis(a, draws, file, &format!("{place}.axes[{k}]")))
                 .collect::<Result<_, _>>()?;
             let len = parts.first().map_or(0, |p| p.rows.len());
             if parts.is_empty() || parts.iter().any(|p| p.rows.len() != len) {
@@ -170,8 +170,8 @@ fn expand(axis: &Axis, draws: &mut Draws, file: &Path, place: &str) -> Result<Ex
             Ok(Expanded { paths, rows, grid: true })
         }
         Axis::Random { count, draws: list } => {
-            if *count == 0 || list.is_empty() {
-                return Err(invalid("a random axis needs a count of at least 1 and at least one draw".into()));
+            if *count == 0 || *count > MAX_RUNS || list.is_empty() {
+                return Err(invalid(format!("a random axis needs a count from 1 to {MAX_RUNS} and at least one draw")));
             }
             for d in list {
                 let (path, low, high) = match d {
@@ -224,8 +224,13 @@ fn expand(axis: &Axis, draws: &mut Draws, file: &Path, place: &str) -> Result<Ex
 /// Reads a sweep file.
 pub fn read(file: &Path) -> Result<SweepFile, SweepError> {
     let text = std::fs::read_to_string(file).map_err(|source| SweepError::Io { file: file.to_path_buf(), source })?;
+    parse(&text, file)
+}
+
+/// Parses sweep-file text; `file` names it in messages.
+pub fn parse(text: &str, file: &Path) -> Result<SweepFile, SweepError> {
     let options = ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME);
-    options.from_str(&text).map_err(|e| SweepError::Syntax {
+    options.from_str(text).map_err(|e| SweepError::Syntax {
         file: file.to_path_buf(),
         line: e.span.start.line,
         column: e.span.start.col,
@@ -248,8 +253,12 @@ pub struct Planned {
 
 /// Expands a sweep file into runs, checking every run against the scenario's schema.
 pub fn expand_file(file: &Path) -> Result<(Planned, Scenario, String), SweepError> {
-    let sweep = read(file)?;
-    let base_file = base_path(file, &sweep);
+    expand(&read(file)?, file)
+}
+
+/// Expands a parsed sweep; `file` locates its base and names it in messages.
+pub fn expand(sweep: &SweepFile, file: &Path) -> Result<(Planned, Scenario, String), SweepError> {
+    let base_file = base_path(file, sweep);
     let base = Scenario::load(&base_file, &sweep.set).map_err(Box::new)?;
     let urdf_text = match &base.scenario.robot.urdf {
         Some(path) => std::fs::read_to_string(path).map_err(|source| SweepError::Io { file: path.clone(), source })?,
@@ -264,7 +273,7 @@ pub fn expand_file(file: &Path) -> Result<(Planned, Scenario, String), SweepErro
         .vary
         .iter()
         .enumerate()
-        .map(|(k, a)| expand(a, &mut draws, file, &format!("vary[{k}]")))
+        .map(|(k, a)| expand_axis(a, &mut draws, file, &format!("vary[{k}]")))
         .collect::<Result<_, _>>()?;
     let paths: Vec<String> = axes.iter().flat_map(|a| a.paths.clone()).collect();
     for (i, p) in paths.iter().enumerate() {
@@ -402,12 +411,13 @@ mod tests {
         let mut d = Draws::new(0);
         let file = Path::new("s.ron");
         let lin =
-            expand(&Axis::Linear { path: "x".into(), from: 0.01, to: 0.05, count: 5 }, &mut d, file, "a").unwrap();
+            expand_axis(&Axis::Linear { path: "x".into(), from: 0.01, to: 0.05, count: 5 }, &mut d, file, "a").unwrap();
         let v: Vec<f64> = lin.rows.iter().map(|r| r[0].as_f64().unwrap()).collect();
         assert_eq!(v.first(), Some(&0.01));
         assert_eq!(v.last(), Some(&0.05));
         assert!((v[2] - 0.03).abs() < 1e-15);
-        let log = expand(&Axis::Log { path: "x".into(), from: 0.01, to: 1.0, count: 3 }, &mut d, file, "a").unwrap();
+        let log =
+            expand_axis(&Axis::Log { path: "x".into(), from: 0.01, to: 1.0, count: 3 }, &mut d, file, "a").unwrap();
         let v: Vec<f64> = log.rows.iter().map(|r| r[0].as_f64().unwrap()).collect();
         assert_eq!((v[0], v[2]), (0.01, 1.0));
         assert!((v[1] - 0.1).abs() < 1e-15);
@@ -420,7 +430,7 @@ mod tests {
             count: 500,
             draws: vec![Draw::Normal { path: "x".into(), mean: 1.0, std: 1.0, low: 0.5, high: 1.5 }],
         };
-        let e = expand(&axis, &mut d, Path::new("s.ron"), "a").unwrap();
+        let e = expand_axis(&axis, &mut d, Path::new("s.ron"), "a").unwrap();
         assert_eq!(e.rows.len(), 500);
         assert!(e.rows.iter().all(|r| (0.5..=1.5).contains(&r[0].as_f64().unwrap())));
     }

@@ -3,7 +3,6 @@
 //! parameters, a diverging physics, a panic) recorded with its reason without stopping
 //! the others. Runs go K at a time, one physics world a thread.
 
-use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::Path;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -83,6 +82,7 @@ struct Outcomes {
     record: RunRecord,
     summary: Option<Summary>,
     events: Option<String>,
+    timeseries: Option<String>,
 }
 
 /// The run's resolved scenario: the folder's base with the run's parameters.
@@ -103,34 +103,44 @@ fn execute(dir: &SweepDir, base: &Scenario, entry: &ManifestEntry, program: &str
         urdf_hash: entry.urdf_hash.clone(),
         program_hash: program.to_string(),
     };
-    let attempt = catch_unwind(AssertUnwindSafe(|| {
+    let attempt = crate::guard::catch(|| {
         let scenario = scenario_of(base, entry)?;
         let mut source = ScenarioFile { file: dir.base(), scenario };
         source.scenario.robot.urdf = Some(dir.urdf());
         let model = Model::build(&source).map_err(|e| format!("invalid parameters: {e}"))?;
         let run = crate::sim::run(&model, &mut |_| {});
         let summary = Summary::of(&model, &run);
-        Ok::<_, String>((summary, crate::report::events_csv(&run), run.outcome))
-    }));
+        Ok::<_, String>((
+            summary,
+            crate::report::events_csv(&run),
+            crate::report::timeseries_csv(&model, &run),
+            run.outcome,
+        ))
+    });
     match attempt {
-        Ok(Ok((summary, events, outcome))) => {
+        Ok(Ok((summary, events, timeseries, outcome))) => {
             let (status, reason) = match outcome {
                 Outcome::Completed => ("completed", None),
                 Outcome::Failed { step, t, cause } => {
                     ("failed", Some(format!("at control step {step} (t = {t:.2} s): {cause}")))
                 }
             };
-            Outcomes { record: record(status, reason), summary: Some(summary), events: Some(events) }
+            Outcomes {
+                record: record(status, reason),
+                summary: Some(summary),
+                events: Some(events),
+                timeseries: Some(timeseries),
+            }
         }
-        Ok(Err(reason)) => Outcomes { record: record("failed", Some(reason)), summary: None, events: None },
-        Err(panic) => {
-            let message = panic
-                .downcast_ref::<String>()
-                .cloned()
-                .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
-                .unwrap_or_else(|| "unknown panic".into());
-            Outcomes { record: record("failed", Some(format!("panicked: {message}"))), summary: None, events: None }
+        Ok(Err(reason)) => {
+            Outcomes { record: record("failed", Some(reason)), summary: None, events: None, timeseries: None }
         }
+        Err(message) => Outcomes {
+            record: record("failed", Some(format!("internal error: {message}"))),
+            summary: None,
+            events: None,
+            timeseries: None,
+        },
     }
 }
 
@@ -142,13 +152,16 @@ pub fn is_done(dir: &SweepDir, entry: &ManifestEntry, program: &str) -> bool {
 }
 
 fn write(dir: &SweepDir, outcomes: &Outcomes) -> Result<(), SweepError> {
-    let staging = Staging::prepare(&dir.run(&outcomes.record.id), 64 * 1024)?;
+    let staging = Staging::prepare(&dir.run(&outcomes.record.id), 512 * 1024)?;
     if let Some(summary) = &outcomes.summary {
         let json = serde_json::to_string_pretty(summary).expect("a summary serialises") + "\n";
         staging.write("summary.json", json.as_bytes())?;
     }
     if let Some(events) = &outcomes.events {
         staging.write("events.csv", events.as_bytes())?;
+    }
+    if let Some(timeseries) = &outcomes.timeseries {
+        staging.write("timeseries.csv", timeseries.as_bytes())?;
     }
     // run.json last: with it the run counts as done
     let record = serde_json::to_string_pretty(&outcomes.record).expect("a record serialises") + "\n";

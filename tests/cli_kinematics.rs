@@ -2,18 +2,10 @@
 
 mod common;
 
-use std::process::{Command, Output};
+use std::process::Output;
 
-use common::{A2, L1, closed_form_heads, repo_path};
+use common::{A2, L1, closed_form_heads, dacr};
 use dacr::na::Vector3;
-
-fn dacr(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_dacr"))
-        .args(args)
-        .current_dir(repo_path(""))
-        .output()
-        .expect("the dacr binary runs")
-}
 
 fn stderr(output: &Output) -> String {
     String::from_utf8_lossy(&output.stderr).into_owned()

@@ -2,20 +2,7 @@
 
 mod common;
 
-use std::path::PathBuf;
-use std::process::{Command, Output};
-
-use common::repo_path;
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("dacr-cli-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
-}
-
-fn dacr(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_dacr")).args(args).current_dir(repo_path("")).output().unwrap()
-}
+use common::{dacr, scratch};
 
 #[test]
 fn mode2_runs_from_the_scenarios_folder_and_writes_every_output() {

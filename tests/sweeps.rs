@@ -3,21 +3,11 @@
 
 mod common;
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Output};
 use std::time::{Duration, Instant};
 
-use common::repo_path;
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("dacr-sweep-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
-}
-
-fn dacr(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_dacr")).args(args).current_dir(repo_path("")).output().unwrap()
-}
+use common::{dacr, repo_path, scratch};
 
 fn fixture(name: &str) -> String {
     repo_path(&format!("tests/fixtures/sweeps/{name}")).display().to_string()

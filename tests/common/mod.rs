@@ -130,3 +130,19 @@ pub fn arm_arm_distance(robot: &dacr::Robot, q: &[f64]) -> (f64, &'static str, &
     }
     best
 }
+
+/// A fresh scratch folder in the system's temporary folder (removed first if there).
+pub fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("dacr-test-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+/// Runs the dacr binary in the repository's folder.
+pub fn dacr(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_dacr"))
+        .args(args)
+        .current_dir(repo_path(""))
+        .output()
+        .expect("the dacr binary runs")
+}

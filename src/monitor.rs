@@ -154,6 +154,8 @@ pub struct Monitor {
     centers: Vec<Vector>,
     report: MonitorReport,
     last_t: f64,
+    /// The smallest bounding radius of a link shape, m.
+    smallest_radius: f32,
 }
 
 fn shape_of(geometry: &Geometry) -> (SharedShape, Pose) {
@@ -244,7 +246,9 @@ impl Monitor {
             }
         }
         let n = shapes.len();
+        let smallest_radius = shapes.iter().map(|s| s.radius).fold(f32::INFINITY, f32::min);
         Monitor {
+            smallest_radius,
             shapes,
             surfaces,
             pairs,
@@ -358,6 +362,12 @@ impl Monitor {
             self.world[s] = pose;
             self.centers[s] = poses[shape.link] * shape.center;
         }
+        // could any pair have passed through another since the last check? Not unless a
+        // shape moved further than the smallest shape's bounding radius
+        let fast = self.previous.as_ref().is_some_and(|(_, before)| {
+            let moved = self.centers.iter().zip(before).map(|(a, b)| (*a - *b).length()).fold(0.0, f32::max);
+            2.0 * moved > self.smallest_radius
+        });
         let mut step_min = [f32::INFINITY; 2];
         for p in 0..self.pairs.len() {
             let between = self.pairs[p].between;
@@ -392,7 +402,7 @@ impl Monitor {
             if !self.pairs[p].cutting {
                 step_min[k] = step_min[k].min(dist);
             }
-            if dist > 0.0 && self.swept_hit(p) {
+            if fast && dist > 0.0 && between == Between::ArmArm && self.swept_hit(p) {
                 dist = 0.0;
             }
             self.update_episodes(p, t, dist, pa, pb);

@@ -8,7 +8,11 @@
 //! - [`robot`]: URDF ⇒ `Robot`, the immutable kinematic tree (rail + two arms)
 //! - [`kinematics`]: (`Robot`, q) ⇒ link poses, head poses, Jacobians, relative Jacobian J_R
 //! - [`pseudo_inverse`]: J ⇒ damped pseudo-inverse by SVD, with the singular values
+//! - [`random`], [`batch_fk`], [`reach`] ⇒ [`workspace`] ⇒ [`section`] ⇒ [`workspace_report`]:
+//!   the associated workspace (Algorithm 1 and an exact grid) and the sections it covers
+//! - [`plan`]: a section ⇒ a cutting cycle (S paths, joint points, timing) as a scenario
 
+pub mod batch_fk;
 pub(crate) mod chain;
 pub mod controller;
 pub mod error;
@@ -16,15 +20,21 @@ pub mod ik;
 pub mod kinematics;
 pub mod model;
 pub mod output;
+pub mod plan;
 pub mod plant;
 pub mod plot;
 pub mod pseudo_inverse;
+pub mod random;
+pub mod reach;
 pub mod report;
 pub mod robot;
 pub mod scenario;
+pub mod section;
 pub mod sim;
 pub mod summary;
 pub mod trajectory;
+pub mod workspace;
+pub mod workspace_report;
 
 pub use error::{OutOfLimits, RobotError, ScenarioError};
 pub use kinematics::{Kinematics, RelativePose, head_poses, link_poses};

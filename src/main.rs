@@ -19,6 +19,8 @@ enum Command {
     Scenario(commands::scenario::ScenarioArgs),
     /// Both heads' positions, their relative pose, the relative Jacobian J_R and its singular values at one configuration.
     Kinematics(commands::kinematics::KinematicsArgs),
+    /// The associated workspace of a scenario's robot: volumes in modes 1 and 2, and the sections it covers.
+    Workspace(commands::workspace::WorkspaceArgs),
 }
 
 fn main() -> ExitCode {
@@ -26,6 +28,7 @@ fn main() -> ExitCode {
     let outcome = match cli.command {
         Command::Scenario(args) => commands::scenario::run(&args),
         Command::Kinematics(args) => commands::kinematics::run(&args),
+        Command::Workspace(args) => commands::workspace::run(&args),
     };
     match outcome {
         Ok(code) => code,

@@ -2,3 +2,4 @@
 
 pub mod kinematics;
 pub mod scenario;
+pub mod workspace;

@@ -28,7 +28,7 @@ pub struct ScenarioArgs {
 }
 
 /// A scenario file as given, else the same name in scenarios/.
-fn find_scenario(file: &std::path::Path) -> PathBuf {
+pub(crate) fn find_scenario(file: &std::path::Path) -> PathBuf {
     if file.exists() || file.is_absolute() {
         return file.to_path_buf();
     }

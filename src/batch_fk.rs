@@ -1,0 +1,392 @@
+//! (&Robot, configurations in groups of four) ⇒ both cutter-head centres, four at a time.
+//!
+//! The forward kinematics of the robot's compiled chains (`chain::Chains`: the same
+//! steps, origins, coordinate axes, angle offsets and tip offsets that `head_poses`
+//! walks), specialised for sampling: only the head centre is wanted, so each arm's
+//! chain is applied to the tip point from the tip back to the root (a rotation of a
+//! point about a coordinate axis is two multiply-adds a coordinate, where moving a
+//! frame costs six), with four configurations in the lanes of [`Lanes`].
+//!
+//! Two choices serve speed without giving up reproducibility:
+//! - `wide::f64x4::sin_cos` costs 33 ns a call in SSE2 code (its range reduction uses
+//!   64-bit integer compares SSE2 does not have), more than the whole budget of one
+//!   configuration. [`sin_cos`] uses the same Cephes polynomials with the quadrant
+//!   taken from the bits of the rounded argument: 18 ns in SSE2 code.
+//! - [`vectorised`] runs a [`Kernel`] compiled for AVX2 where the processor has it. Only
+//!   IEEE additions, multiplications and bit operations are used (no fused
+//!   multiply-add), so both code paths give the same bits, on any machine.
+
+use std::ops::{Add, Mul, Neg, Sub};
+
+use crate::chain::{Lane, Step, other_axes};
+use crate::robot::{JointKind, Robot};
+
+/// Four f64 in lanes: plain arrays, which the compiler turns into the vector
+/// instructions of the function they are inlined into (two SSE2 or one AVX register).
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(C, align(32))]
+pub struct Lanes(pub [f64; 4]);
+
+// Hot code below builds arrays element by element: `std::array::from_fn` and
+// `<[T; N]>::map` are not always inlined, and code that is not inlined into the
+// kernel is not compiled for AVX2.
+impl Lanes {
+    #[inline(always)]
+    fn of(f: impl Fn(usize) -> f64) -> Lanes {
+        Lanes([f(0), f(1), f(2), f(3)])
+    }
+
+    #[inline(always)]
+    fn map2(self, other: Lanes, f: impl Fn(f64, f64) -> f64) -> Lanes {
+        let (a, b) = (self.0, other.0);
+        Lanes([f(a[0], b[0]), f(a[1], b[1]), f(a[2], b[2]), f(a[3], b[3])])
+    }
+
+    #[inline(always)]
+    fn bits(self, f: impl Fn(u64) -> u64) -> [u64; 4] {
+        let a = self.0;
+        [f(a[0].to_bits()), f(a[1].to_bits()), f(a[2].to_bits()), f(a[3].to_bits())]
+    }
+
+    #[inline(always)]
+    fn from_bits(bits: [u64; 4]) -> Lanes {
+        Lanes::of(|i| f64::from_bits(bits[i]))
+    }
+
+    #[inline(always)]
+    fn xor(self, bits: [u64; 4]) -> Lanes {
+        Lanes::of(|i| f64::from_bits(self.0[i].to_bits() ^ bits[i]))
+    }
+}
+
+impl Add for Lanes {
+    type Output = Lanes;
+    #[inline(always)]
+    fn add(self, other: Lanes) -> Lanes {
+        self.map2(other, |a, b| a + b)
+    }
+}
+
+impl Sub for Lanes {
+    type Output = Lanes;
+    #[inline(always)]
+    fn sub(self, other: Lanes) -> Lanes {
+        self.map2(other, |a, b| a - b)
+    }
+}
+
+impl Mul for Lanes {
+    type Output = Lanes;
+    #[inline(always)]
+    fn mul(self, other: Lanes) -> Lanes {
+        self.map2(other, |a, b| a * b)
+    }
+}
+
+impl Neg for Lanes {
+    type Output = Lanes;
+    #[inline(always)]
+    fn neg(self) -> Lanes {
+        Lanes::of(|i| -self.0[i])
+    }
+}
+
+impl Lane for Lanes {
+    #[inline(always)]
+    fn splat(v: f64) -> Self {
+        Lanes([v; 4])
+    }
+}
+
+/// Sine and cosine of four angles (rad), to within 2 ulp for |x| < 10⁶.
+///
+/// x = y·π/2 + r with y = round(2x/π) (by adding 1.5·2⁵², whose low mantissa bits
+/// then hold y mod 4) and |r| ≤ π/4 (three-part Cody–Waite); the Cephes minimax
+/// polynomials give sin r and cos r; the quadrant y mod 4 swaps them and sets signs.
+#[inline(always)]
+pub fn sin_cos(x: Lanes) -> (Lanes, Lanes) {
+    const ROUNDER: f64 = 6755399441055744.0; // 1.5 * 2^52
+    const PI_2_A: f64 = 7.853981554508209228515625E-1 * 2.0;
+    const PI_2_B: f64 = 7.94662735614792836714E-9 * 2.0;
+    const PI_2_C: f64 = 3.06161699786838294307E-17 * 2.0;
+    const SIN: [f64; 6] = [
+        -1.66666666666666307295E-1,
+        8.33333333332211858878E-3,
+        -1.98412698295895385996E-4,
+        2.75573136213857245213E-6,
+        -2.50507477628578072866E-8,
+        1.58962301576546568060E-10,
+    ];
+    const COS: [f64; 6] = [
+        4.16666666666665929218E-2,
+        -1.38888888888730564116E-3,
+        2.48015872888517045348E-5,
+        -2.75573141792967388112E-7,
+        2.08757008419747316778E-9,
+        -1.13585365213876817300E-11,
+    ];
+    let splat = Lanes::splat;
+    let shifted = x * splat(std::f64::consts::FRAC_2_PI) + splat(ROUNDER);
+    let y = shifted - splat(ROUNDER);
+    let r = x - y * splat(PI_2_A) - y * splat(PI_2_B) - y * splat(PI_2_C);
+    let r2 = r * r;
+    let horner = |c: &[f64; 6]| {
+        let mut p = splat(c[5]);
+        for &k in c[..5].iter().rev() {
+            p = p * r2 + splat(k);
+        }
+        p
+    };
+    let s = r + r * r2 * horner(&SIN);
+    let c = splat(1.0) - splat(0.5) * r2 + r2 * r2 * horner(&COS);
+    // odd quadrants swap sine and cosine: t = 1.0 there, 0.0 elsewhere
+    let t = Lanes::from_bits(shifted.bits(|q| ((q & 1) << 51) | 0x3FF0_0000_0000_0000));
+    let t = (t - splat(1.0)) * splat(2.0);
+    let sin = s + t * (c - s);
+    let cos = c + t * (s - c);
+    // quadrants 2, 3 negate the sine; 1, 2 the cosine
+    let sin_sign = shifted.bits(|q| (q & 2) << 62);
+    let cos_sign = shifted.bits(|q| (q.wrapping_add(1) & 2) << 62);
+    (sin.xor(sin_sign), cos.xor(cos_sign))
+}
+
+/// A block of work that [`vectorised`] compiles twice: for AVX2 and as baseline code.
+/// Its `run` must be `#[inline(always)]`, and so must the hot functions it calls, so
+/// that all of it is compiled into each of the two.
+pub trait Kernel {
+    type Output;
+    fn run(self) -> Self::Output;
+}
+
+/// Runs `kernel` compiled for AVX2 where the processor has it, as baseline code
+/// otherwise; both give the same bits (see the module doc).
+#[inline]
+pub fn vectorised<K: Kernel>(kernel: K) -> K::Output {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the processor has AVX2.
+        return unsafe { with_avx2(kernel) };
+    }
+    kernel.run()
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn with_avx2<K: Kernel>(kernel: K) -> K::Output {
+    kernel.run()
+}
+
+/// How a joint moves the point carried after it.
+#[derive(Clone, Copy, Debug)]
+enum Motion {
+    /// About coordinate axis `k` by `offset + sign·q`.
+    RotateCoordinate { k: usize, sign: f64, offset: f64 },
+    /// About a unit axis by q (Rodrigues).
+    RotateAxis { axis: [f64; 3] },
+    /// Along coordinate axis `k` by `sign·q`.
+    TranslateCoordinate { k: usize, sign: f64 },
+    /// Along a unit axis by q.
+    TranslateAxis { axis: [f64; 3] },
+}
+
+/// One movable joint: its motion, then its fixed origin (rotation, translation).
+#[derive(Clone, Copy, Debug)]
+struct PointStep {
+    motion: Motion,
+    dof: usize,
+    /// Rows of the origin's rotation; `None`: identity.
+    rotation: Option<[[f64; 3]; 3]>,
+    translation: [f64; 3],
+}
+
+impl PointStep {
+    fn of(step: &Step) -> PointStep {
+        let axis = step.axis.as_ref();
+        let axis = [axis.x, axis.y, axis.z];
+        let motion = match (step.kind, step.coordinate_axis) {
+            (JointKind::Revolute, Some((k, sign))) => Motion::RotateCoordinate { k, sign, offset: step.angle_offset },
+            (JointKind::Revolute, None) => Motion::RotateAxis { axis },
+            (JointKind::Prismatic, Some((k, sign))) => Motion::TranslateCoordinate { k, sign },
+            (JointKind::Prismatic, None) => Motion::TranslateAxis { axis },
+            (JointKind::Fixed, _) => unreachable!("compiled chains hold movable joints only"),
+        };
+        let m = step.origin.rotation.matrix();
+        let t = step.origin.translation.vector;
+        PointStep {
+            motion,
+            dof: step.dof,
+            rotation: step.origin_rotates.then(|| std::array::from_fn(|i| [m[(i, 0)], m[(i, 1)], m[(i, 2)]])),
+            translation: [t.x, t.y, t.z],
+        }
+    }
+
+    /// v ← origin · motion(q) · v.
+    #[inline(always)]
+    fn apply(&self, v: &mut [Lanes; 3], q: Lanes) {
+        let splat = Lanes::splat;
+        match self.motion {
+            Motion::RotateCoordinate { k, sign, offset } => {
+                let (s, c) = sin_cos(splat(offset) + splat(sign) * q);
+                let (i, j) = other_axes(k);
+                let (a, b) = (v[i], v[j]);
+                v[i] = c * a - s * b;
+                v[j] = s * a + c * b;
+            }
+            Motion::RotateAxis { axis } => {
+                let (s, c) = sin_cos(q);
+                let a = [splat(axis[0]), splat(axis[1]), splat(axis[2])];
+                let dot = a[0] * v[0] + a[1] * v[1] + a[2] * v[2];
+                let cross = [a[1] * v[2] - a[2] * v[1], a[2] * v[0] - a[0] * v[2], a[0] * v[1] - a[1] * v[0]];
+                let k = dot * (splat(1.0) - c);
+                for m in 0..3 {
+                    v[m] = v[m] * c + cross[m] * s + a[m] * k;
+                }
+            }
+            Motion::TranslateCoordinate { k, sign } => v[k] = v[k] + splat(sign) * q,
+            Motion::TranslateAxis { axis } => {
+                for m in 0..3 {
+                    v[m] = v[m] + splat(axis[m]) * q;
+                }
+            }
+        }
+        if let Some(r) = &self.rotation {
+            let w = *v;
+            for m in 0..3 {
+                v[m] = splat(r[m][0]) * w[0] + splat(r[m][1]) * w[1] + splat(r[m][2]) * w[2];
+            }
+        }
+        for (m, &t) in self.translation.iter().enumerate() {
+            if t != 0.0 {
+                v[m] = v[m] + splat(t);
+            }
+        }
+    }
+}
+
+/// Both arms' chains (rail included), compiled for four configurations at a time.
+#[derive(Clone, Debug)]
+pub struct HeadBatch {
+    /// Each arm's movable joints, root to tip.
+    arms: [Vec<PointStep>; 2],
+    /// Each head centre in the frame of its arm's last movable joint.
+    tips: [[f64; 3]; 2],
+    ndofs: usize,
+}
+
+impl HeadBatch {
+    /// Compiles the robot's chains.
+    pub fn new(robot: &Robot) -> HeadBatch {
+        let chains = &robot.chains;
+        let arms = [0, 1].map(|a| chains.prefix.iter().chain(&chains.branches[a]).map(PointStep::of).collect());
+        let tips = [0, 1].map(|a| {
+            chains.tip_offsets[a].map_or([0.0; 3], |pose| {
+                let t = pose.translation.vector;
+                [t.x, t.y, t.z]
+            })
+        });
+        HeadBatch { arms, tips, ndofs: robot.ndofs() }
+    }
+
+    /// Number of columns a configuration has.
+    pub fn ndofs(&self) -> usize {
+        self.ndofs
+    }
+
+    /// Both head centres (root frame, m) of four configurations: `q[d]` holds column
+    /// d of each. Returns `[arm][axis]`, left first.
+    #[inline(always)]
+    pub fn heads(&self, q: &[Lanes]) -> [[Lanes; 3]; 2] {
+        [self.head(0, q), self.head(1, q)]
+    }
+
+    #[inline(always)]
+    fn head(&self, arm: usize, q: &[Lanes]) -> [Lanes; 3] {
+        let tip = self.tips[arm];
+        let mut v = [Lanes::splat(tip[0]), Lanes::splat(tip[1]), Lanes::splat(tip[2])];
+        for step in self.arms[arm].iter().rev() {
+            step.apply(&mut v, q[step.dof]);
+        }
+        v
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::random::Xoshiro256PlusPlus;
+    use crate::robot::RobotNames;
+    use std::path::Path;
+
+    /// Both heads of one group of four, as a kernel.
+    struct Heads<'a>(&'a HeadBatch, &'a [Lanes]);
+
+    impl Kernel for Heads<'_> {
+        type Output = [[Lanes; 3]; 2];
+        #[inline(always)]
+        fn run(self) -> Self::Output {
+            self.0.heads(self.1)
+        }
+    }
+
+    #[test]
+    fn sin_cos_agrees_with_the_standard_library_over_many_turns() {
+        let mut rng = Xoshiro256PlusPlus::from_seed(5);
+        let mut worst: f64 = 0.0;
+        for _ in 0..20_000 {
+            let x = Lanes(std::array::from_fn(|_| (rng.next_f64() - 0.5) * 200.0));
+            let (s, c) = sin_cos(x);
+            for i in 0..4 {
+                worst = worst.max((s.0[i] - x.0[i].sin()).abs()).max((c.0[i] - x.0[i].cos()).abs());
+            }
+        }
+        assert!(worst < 4e-16, "largest difference {worst:e}");
+        // exact quadrant points
+        let (s, c) =
+            sin_cos(Lanes([0.0, std::f64::consts::FRAC_PI_2, std::f64::consts::PI, -std::f64::consts::FRAC_PI_2]));
+        let expected_s = [0.0, 1.0, 0.0, -1.0];
+        let expected_c = [1.0, 0.0, -1.0, 0.0];
+        for i in 0..4 {
+            assert!((s.0[i] - expected_s[i]).abs() < 1e-15 && (c.0[i] - expected_c[i]).abs() < 1e-15, "lane {i}");
+        }
+    }
+
+    #[test]
+    fn four_lane_heads_equal_head_poses_at_random_configurations() {
+        for urdf in ["urdf/dacr.urdf", "tests/fixtures/urdf/three_pitch_links.urdf"] {
+            let robot = Robot::load(Path::new(urdf), &RobotNames::default()).unwrap();
+            let batch = HeadBatch::new(&robot);
+            let mut rng = Xoshiro256PlusPlus::from_seed(11);
+            for _ in 0..500 {
+                let configs: [Vec<f64>; 4] =
+                    std::array::from_fn(|_| (0..robot.ndofs()).map(|_| (rng.next_f64() - 0.5) * 8.0).collect());
+                let q: Vec<Lanes> = (0..robot.ndofs()).map(|d| Lanes(std::array::from_fn(|l| configs[l][d]))).collect();
+                let heads = vectorised(Heads(&batch, &q));
+                for (lane, config) in configs.iter().enumerate() {
+                    let expected = crate::kinematics::head_poses(&robot, config);
+                    for arm in 0..2 {
+                        let p = expected[arm].translation.vector;
+                        for axis in 0..3 {
+                            let got = heads[arm][axis].0[lane];
+                            assert!(
+                                (got - p[axis]).abs() < 1e-12,
+                                "{urdf}: arm {arm} axis {axis} at {config:?}: {got} vs {}",
+                                p[axis]
+                            );
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_vectorised_and_baseline_code_give_the_same_bits() {
+        let robot = Robot::load(Path::new("urdf/dacr.urdf"), &RobotNames::default()).unwrap();
+        let batch = HeadBatch::new(&robot);
+        let mut rng = Xoshiro256PlusPlus::from_seed(3);
+        for _ in 0..200 {
+            let q: Vec<Lanes> = (0..7).map(|_| Lanes(std::array::from_fn(|_| rng.next_f64() * 5.0 - 1.0))).collect();
+            assert_eq!(vectorised(Heads(&batch, &q)), batch.heads(&q));
+        }
+    }
+}

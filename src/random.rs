@@ -1,0 +1,127 @@
+//! (seed, stream, chunk) ⇒ a portable stream of random numbers: u64 and uniform f64 in [0, 1).
+//!
+//! Written out here (SplitMix64 and Xoshiro256++, after Vigna's reference code) rather
+//! than taken from `rand`, so that the numbers a seed gives never change with a library
+//! version or a platform: `rand` reserves the right to change its generators and its
+//! float conversion. A chunk's generator depends only on (seed, stream, chunk), so work
+//! split into chunks gives the same numbers whichever thread draws them.
+
+/// SplitMix64: a 64-bit state advanced by the golden-ratio increment, then mixed.
+#[derive(Clone, Debug)]
+pub struct SplitMix64 {
+    state: u64,
+}
+
+/// 2^64 / φ, the SplitMix64 increment.
+const GOLDEN_GAMMA: u64 = 0x9E37_79B9_7F4A_7C15;
+
+/// The SplitMix64 output function (a bijection of u64).
+fn mix(mut z: u64) -> u64 {
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+impl SplitMix64 {
+    pub fn new(seed: u64) -> SplitMix64 {
+        SplitMix64 { state: seed }
+    }
+
+    pub fn next_u64(&mut self) -> u64 {
+        self.state = self.state.wrapping_add(GOLDEN_GAMMA);
+        mix(self.state)
+    }
+}
+
+/// Xoshiro256++: 256 bits of state, period 2^256 − 1.
+#[derive(Clone, Debug)]
+pub struct Xoshiro256PlusPlus {
+    s: [u64; 4],
+}
+
+impl Xoshiro256PlusPlus {
+    /// The generator with this state (not all zero).
+    pub fn from_state(s: [u64; 4]) -> Xoshiro256PlusPlus {
+        assert!(s.iter().any(|&w| w != 0), "an all-zero state never leaves zero");
+        Xoshiro256PlusPlus { s }
+    }
+
+    /// The generator whose state is four successive outputs of SplitMix64 from `seed`
+    /// (the seeding the algorithm's authors recommend; never all zero).
+    pub fn from_seed(seed: u64) -> Xoshiro256PlusPlus {
+        let mut sm = SplitMix64::new(seed);
+        Xoshiro256PlusPlus { s: std::array::from_fn(|_| sm.next_u64()) }
+    }
+
+    /// The generator of one chunk of one stream: seeded by mixing `seed`, then `stream`,
+    /// then `chunk` through the SplitMix64 output function.
+    pub fn for_chunk(seed: u64, stream: u64, chunk: u64) -> Xoshiro256PlusPlus {
+        let key = mix(mix(mix(seed.wrapping_add(GOLDEN_GAMMA)) ^ stream) ^ chunk);
+        Xoshiro256PlusPlus::from_seed(key)
+    }
+
+    #[inline(always)]
+    pub fn next_u64(&mut self) -> u64 {
+        let s = &mut self.s;
+        let result = s[0].wrapping_add(s[3]).rotate_left(23).wrapping_add(s[0]);
+        let t = s[1] << 17;
+        s[2] ^= s[0];
+        s[3] ^= s[1];
+        s[1] ^= s[2];
+        s[0] ^= s[3];
+        s[2] ^= t;
+        s[3] = s[3].rotate_left(45);
+        result
+    }
+
+    /// A uniform number in [0, 1): the top 53 bits of the next output times 2^−53.
+    #[inline(always)]
+    pub fn next_f64(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn splitmix64_gives_the_reference_implementations_numbers() {
+        // splitmix64.c (Vigna), seed 1477776061723855037
+        let mut sm = SplitMix64::new(1477776061723855037);
+        for expected in [1985237415132408290, 2979275885539914483, 13511426838097143398, 8488337342461049707] {
+            assert_eq!(sm.next_u64(), expected);
+        }
+    }
+
+    #[test]
+    fn xoshiro256plusplus_gives_the_reference_implementations_numbers() {
+        // xoshiro256plusplus.c (Blackman and Vigna), state (1, 2, 3, 4)
+        let mut rng = Xoshiro256PlusPlus::from_state([1, 2, 3, 4]);
+        for expected in [41943041, 58720359, 3588806011781223, 3591011842654386, 9228616714210784205] {
+            assert_eq!(rng.next_u64(), expected);
+        }
+    }
+
+    #[test]
+    fn uniforms_are_the_top_53_bits_and_lie_in_the_half_open_unit_interval() {
+        let mut a = Xoshiro256PlusPlus::from_state([1, 2, 3, 4]);
+        // 41943041 >> 11 = 20480
+        assert_eq!(a.next_f64(), 20480.0 / 9007199254740992.0);
+        let mut rng = Xoshiro256PlusPlus::for_chunk(7, 1, 3);
+        for _ in 0..10_000 {
+            let u = rng.next_f64();
+            assert!((0.0..1.0).contains(&u), "{u}");
+        }
+    }
+
+    #[test]
+    fn chunks_and_streams_are_different_sequences() {
+        let first = |seed, stream, chunk| Xoshiro256PlusPlus::for_chunk(seed, stream, chunk).next_u64();
+        let base = first(1, 0, 0);
+        assert_ne!(base, first(1, 0, 1));
+        assert_ne!(base, first(1, 1, 0));
+        assert_ne!(base, first(2, 0, 0));
+        assert_eq!(base, first(1, 0, 0));
+    }
+}

@@ -1,0 +1,556 @@
+//! (`Workspace`, its sections) ⇒ the report: summary.json (deterministic: no clock in
+//! it), the point clouds as PLY, the paper's Figures 6–8 as SVG, and a one-screen text.
+
+use std::fmt::Write as _;
+
+use serde::Serialize;
+
+use crate::output::{OutputError, Staging};
+use crate::plot::{Panel, PlotError, Series, panels_svg};
+use crate::section::{Arch, Coverage, HeadSize, Rectangle, SectionFit};
+use crate::workspace::{Location, ModeResult, SetVolumes, Workspace, WorkspaceMode, round_sig};
+
+/// The paper's single-arm mode-2 / mode-1 volume ratio ("174.2 % larger", Sec. 5.2).
+pub const PAPER_RATIO: f64 = 2.742;
+
+/// The paper's sections (Sec. 5.2, Fig. 8): (width, height), m.
+pub const PAPER_SINGLE_ARM: (f64, f64) = (2.6, 2.5);
+pub const PAPER_DUAL_ARM: (f64, f64) = (5.2, 4.0);
+
+/// Head centres drawn per series in a figure.
+const PLOT_POINTS: usize = 3000;
+
+/// A report that could not be written.
+#[derive(Debug, thiserror::Error)]
+pub enum WorkspaceReportError {
+    #[error(transparent)]
+    Output(#[from] OutputError),
+    #[error(transparent)]
+    Plot(#[from] PlotError),
+    #[error("summary.json: {0}")]
+    Json(#[from] serde_json::Error),
+}
+
+/// The largest sections of each arm and of both, on the dilated projection.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Sections {
+    pub head: HeadSize,
+    pub arch_ratio: f64,
+    /// Left, right, both.
+    pub coverage: [Coverage; 3],
+    pub fits: [SectionFit; 3],
+}
+
+impl Sections {
+    /// Dilates the workspace's projection by the head's inscribed radius and fits the sections.
+    pub fn of(workspace: &Workspace, head: HeadSize, arch_ratio: f64) -> Sections {
+        let coverage = [0, 1, 2].map(|set| Coverage::of(&workspace.projection, set, head.inscribed));
+        let fits = coverage.each_ref().map(|c| c.fit(arch_ratio));
+        Sections { head, arch_ratio, coverage, fits }
+    }
+}
+
+/// The names of the three section sets.
+const SETS: [&str; 3] = ["left", "right", "both"];
+
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct VolumesM3 {
+    pub left_m3: f64,
+    pub right_m3: f64,
+    pub union_m3: f64,
+    pub overlap_m3: f64,
+}
+
+impl From<SetVolumes> for VolumesM3 {
+    fn from(v: SetVolumes) -> Self {
+        VolumesM3 { left_m3: v.left, right_m3: v.right, union_m3: v.union, overlap_m3: v.overlap }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ExactSummary {
+    pub voxel_m: f64,
+    #[serde(flatten)]
+    pub volumes: VolumesM3,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct MonteCarloSummary {
+    pub samples: u64,
+    pub voxel_m: f64,
+    pub estimator: &'static str,
+    #[serde(flatten)]
+    pub estimate: VolumesM3,
+    pub occupied: VolumesM3,
+    pub interior: VolumesM3,
+    pub samples_outside_grid: u64,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct LocationSummary {
+    /// [[a_min, a_max], [b_min, b_max], [z_min, z_max]] of the voxel centres, m.
+    pub bounds_m: [[f64; 2]; 3],
+    pub centroid_m: [f64; 3],
+}
+
+impl From<Location> for LocationSummary {
+    fn from(l: Location) -> Self {
+        LocationSummary { bounds_m: l.bounds, centroid_m: l.centroid }
+    }
+}
+
+/// One mode in summary.json.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ModeSummary {
+    /// "mode1" or "mode2".
+    pub mode: &'static str,
+    /// "fixed", "prismatic" or "paper_virtual_link".
+    pub rail_model: &'static str,
+    pub rail_travel_m: f64,
+    pub left_volume_m3: f64,
+    pub left_volume_method: String,
+    pub right_volume_m3: f64,
+    pub right_volume_method: String,
+    pub union_volume_m3: f64,
+    pub union_volume_method: String,
+    pub overlap_volume_m3: f64,
+    pub overlap_volume_method: String,
+    /// Bounding box and centroid of the overlap (`null`: empty), finest exact grid.
+    pub overlap_location: Option<LocationSummary>,
+    /// Left arm's mode-2 volume over its mode-1 volume (mode 2 only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mode2_over_mode1_ratio: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub right_mode2_over_mode1_ratio: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub union_mode2_over_mode1_ratio: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub paper_mode2_over_mode1_ratio: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ratio_note: Option<String>,
+    /// The exact grids, coarsest first.
+    pub exact_grid: Vec<ExactSummary>,
+    pub monte_carlo: MonteCarloSummary,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct RectangleSummary {
+    pub width_m: f64,
+    pub height_m: f64,
+    pub area_m2: f64,
+    /// Sides, across the rail.
+    pub y_m: [f64; 2],
+    /// Floor and roof.
+    pub z_m: [f64; 2],
+}
+
+impl From<Rectangle> for RectangleSummary {
+    fn from(r: Rectangle) -> Self {
+        RectangleSummary { width_m: r.width, height_m: r.height, area_m2: r.area, y_m: r.b, z_m: r.z }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ArchSummary {
+    pub width_m: f64,
+    pub wall_height_m: f64,
+    pub rise_m: f64,
+    pub height_m: f64,
+    pub area_m2: f64,
+    pub centre_y_m: f64,
+    pub floor_z_m: f64,
+}
+
+impl From<Arch> for ArchSummary {
+    fn from(a: Arch) -> Self {
+        ArchSummary {
+            width_m: a.width,
+            wall_height_m: a.wall_height,
+            rise_m: a.rise,
+            height_m: a.height,
+            area_m2: a.area,
+            centre_y_m: a.centre,
+            floor_z_m: a.floor,
+        }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct FitSummary {
+    pub covered_area_m2: f64,
+    pub rectangle: Option<RectangleSummary>,
+    pub arch: Option<ArchSummary>,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct PaperSection {
+    pub width_m: f64,
+    pub height_m: f64,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SectionsSummary {
+    pub plane: &'static str,
+    pub cell_m: f64,
+    pub head_radius_m: f64,
+    pub arch_rule: String,
+    pub left: FitSummary,
+    pub right: FitSummary,
+    pub both: FitSummary,
+    pub paper_single_arm: PaperSection,
+    pub paper_dual_arm: PaperSection,
+    pub note: String,
+}
+
+/// summary.json.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct WorkspaceSummary {
+    pub scenario: String,
+    pub robot: String,
+    pub frame: &'static str,
+    pub samples: u64,
+    pub seed: u64,
+    pub modes: Vec<ModeSummary>,
+    pub sections: SectionsSummary,
+}
+
+/// Where our mode-2 / mode-1 ratio differs from the paper's, in one line.
+fn ratio_note(mode2: &ModeResult, ratio: f64) -> String {
+    if mode2.paper_virtual_link {
+        format!(
+            "{ratio:.3} with the paper's virtual-link rail (the yaw reference turned by -atan(s/L1) over T = {} m) against its 2.742; the rest of the difference is the travel T and Monte Carlo voxel size the paper does not state",
+            mode2.rail_travel
+        )
+    } else {
+        format!(
+            "{ratio:.3} against the paper's 2.742: our rail is a prismatic joint that carries the arms T = {} m forward without turning them, while the paper's virtual-link rail also turns their yaw reference by up to atan(T/L1) (geometry reading, item 3); run with --paper-virtual-link for that model",
+            mode2.rail_travel
+        )
+    }
+}
+
+impl WorkspaceSummary {
+    /// The summary of a computed workspace and its sections.
+    pub fn of(scenario: &str, robot: &str, workspace: &Workspace, sections: &Sections) -> WorkspaceSummary {
+        let [m1, m2] = &workspace.modes;
+        let (v1, _) = m1.best();
+        let modes = workspace
+            .modes
+            .iter()
+            .map(|m| {
+                let (v, method) = m.best();
+                let is2 = m.mode == WorkspaceMode::Mode2;
+                let ratio = |a: f64, b: f64| (is2 && b > 0.0).then(|| a / b);
+                let overlap_method = method.clone();
+                ModeSummary {
+                    mode: m.mode.name(),
+                    rail_model: match (m.mode, m.paper_virtual_link) {
+                        (WorkspaceMode::Mode1, _) => "fixed",
+                        (_, false) => "prismatic",
+                        (_, true) => "paper_virtual_link",
+                    },
+                    rail_travel_m: m.rail_travel,
+                    left_volume_m3: v.left,
+                    left_volume_method: method.clone(),
+                    right_volume_m3: v.right,
+                    right_volume_method: method.clone(),
+                    union_volume_m3: v.union,
+                    union_volume_method: method,
+                    overlap_volume_m3: v.overlap,
+                    overlap_volume_method: overlap_method,
+                    overlap_location: m.exact.last().and_then(|g| g.overlap).map(Into::into),
+                    mode2_over_mode1_ratio: ratio(v.left, v1.left),
+                    right_mode2_over_mode1_ratio: ratio(v.right, v1.right),
+                    union_mode2_over_mode1_ratio: ratio(v.union, v1.union),
+                    paper_mode2_over_mode1_ratio: is2.then_some(PAPER_RATIO),
+                    ratio_note: ratio(v.left, v1.left).map(|r| ratio_note(m2, r)),
+                    exact_grid: m
+                        .exact
+                        .iter()
+                        .map(|g| ExactSummary { voxel_m: g.voxel, volumes: g.volumes.into() })
+                        .collect(),
+                    monte_carlo: MonteCarloSummary {
+                        samples: m.monte_carlo.samples,
+                        voxel_m: m.monte_carlo.voxel,
+                        estimator: "occupied voxels, those with an empty face neighbour counted half",
+                        estimate: m.monte_carlo.estimate.into(),
+                        occupied: m.monte_carlo.occupied.into(),
+                        interior: m.monte_carlo.interior.into(),
+                        samples_outside_grid: m.monte_carlo.outside_grid,
+                    },
+                }
+            })
+            .collect();
+        let fit = |i: usize| {
+            let f = &sections.fits[i];
+            FitSummary {
+                covered_area_m2: f.covered_area,
+                rectangle: f.rectangle.map(Into::into),
+                arch: f.arch.map(Into::into),
+            }
+        };
+        WorkspaceSummary {
+            scenario: scenario.to_string(),
+            robot: robot.to_string(),
+            frame: "base frame B at the start of the cycle (rail at 0): x along the rail towards the face, y to the left, z up; m",
+            samples: workspace.spec.samples,
+            seed: workspace.spec.seed,
+            modes,
+            sections: SectionsSummary {
+                plane: "y-z, looking along the rail; the same in both modes (the rail moves the sets along the line of sight)",
+                cell_m: workspace.projection.cell,
+                head_radius_m: sections.head.inscribed,
+                arch_rule: format!(
+                    "vertical walls under a circular arch through their tops, rise = {} x width",
+                    sections.arch_ratio
+                ),
+                left: fit(0),
+                right: fit(1),
+                both: fit(2),
+                paper_single_arm: PaperSection { width_m: PAPER_SINGLE_ARM.0, height_m: PAPER_SINGLE_ARM.1 },
+                paper_dual_arm: PaperSection { width_m: PAPER_DUAL_ARM.0, height_m: PAPER_DUAL_ARM.1 },
+                note: "a section fits when every cell whose centre lies inside it is covered by the head centres' projection dilated by the head radius; the paper gives its sections without a rule".into(),
+            },
+        }
+    }
+}
+
+/// A point cloud as binary little-endian PLY (x, y, z as float).
+pub fn ply(points: &[[f32; 3]], comment: &str) -> Vec<u8> {
+    let header = format!(
+        "ply\nformat binary_little_endian 1.0\ncomment {comment}\nelement vertex {}\nproperty float x\nproperty float y\nproperty float z\nend_header\n",
+        points.len()
+    );
+    let mut out = Vec::with_capacity(header.len() + 12 * points.len());
+    out.extend_from_slice(header.as_bytes());
+    for p in points {
+        for v in p {
+            out.extend_from_slice(&v.to_le_bytes());
+        }
+    }
+    out
+}
+
+/// At most `PLOT_POINTS` evenly spread points of a cloud, as pairs of two coordinates.
+fn view(cloud: &[[f32; 3]], x: usize, y: usize) -> Vec<(f64, f64)> {
+    let step = cloud.len().div_ceil(PLOT_POINTS).max(1);
+    cloud.iter().step_by(step).map(|p| (p[x] as f64, p[y] as f64)).collect()
+}
+
+/// Three views (top x-y, side x-z, front y-z) of named clouds.
+fn three_views(row: &str, clouds: &[(String, &[[f32; 3]])]) -> Vec<Panel> {
+    [
+        ("top view", 0, 1, "x (m)", "y (m)"),
+        ("side view", 0, 2, "x (m)", "z (m)"),
+        ("front view", 1, 2, "y (m)", "z (m)"),
+    ]
+    .iter()
+    .map(|&(title, x, y, xl, yl)| Panel {
+        title: format!("{row}: {title}"),
+        x_label: xl.into(),
+        y_label: yl.into(),
+        series: clouds.iter().map(|(name, c)| Series::new(name.clone(), view(c, x, y))).collect(),
+        scatter: true,
+        equal_axes: true,
+        ..Panel::default()
+    })
+    .collect()
+}
+
+/// The paper's Figures 6–8: (file name, SVG).
+pub fn figures(workspace: &Workspace, sections: &Sections) -> Result<Vec<(String, String)>, PlotError> {
+    let [m1, m2] = &workspace.modes;
+    let mut out = Vec::new();
+
+    // Figure 6: each arm's workspace, mode 1 against mode 2
+    let mut panels = Vec::new();
+    for (arm, name) in [(0, "left arm"), (1, "right arm")] {
+        panels.extend(three_views(
+            name,
+            &[("mode 2".to_string(), &m2.clouds[arm][..]), ("mode 1".to_string(), &m1.clouds[arm][..])],
+        ));
+    }
+    out.push((
+        "fig6_single_arm_workspace.svg".to_string(),
+        panels_svg("Workspace of each arm in modes 1 and 2, base frame B (Fig. 6)", &panels, 3)?,
+    ));
+
+    // Figure 7: the associated workspace in both modes
+    let mut panels = Vec::new();
+    for (m, name) in [(m1, "mode 1"), (m2, "mode 2")] {
+        panels.extend(three_views(
+            name,
+            &[("left arm".to_string(), &m.clouds[0][..]), ("right arm".to_string(), &m.clouds[1][..])],
+        ));
+    }
+    out.push((
+        "fig7_associated_workspace.svg".to_string(),
+        panels_svg("Associated workspace (AW) of both arms in modes 1 and 2, base frame B (Fig. 7)", &panels, 3)?,
+    ));
+
+    // Figure 8: the projection along the rail with the largest sections
+    let panels: Vec<Panel> = (0..3)
+        .map(|i| {
+            let c = &sections.coverage[i];
+            let covered: Vec<(f64, f64)> = {
+                let total = c.cells.iter().filter(|&&v| v).count();
+                let stride = ((total as f64 / PLOT_POINTS as f64).sqrt().ceil() as usize).max(1);
+                let mut points = Vec::new();
+                for k in (0..c.nz).step_by(stride) {
+                    for j in (0..c.nb).step_by(stride) {
+                        if c.cells[k * c.nb + j] {
+                            points.push((c.b0 + (j as f64 + 0.5) * c.cell, c.z0 + (k as f64 + 0.5) * c.cell));
+                        }
+                    }
+                }
+                points
+            };
+            let fit = &sections.fits[i];
+            let mut outlines = Vec::new();
+            if let Some(r) = fit.rectangle {
+                outlines.push((format!("rectangle {:.2} x {:.2} m", r.width, r.height), r.outline()));
+            }
+            if let Some(a) = fit.arch {
+                outlines.push((format!("arch {:.2} x {:.2} m", a.width, a.height), a.outline(48)));
+            }
+            Panel {
+                title: format!("{}: covered with the head's {} m radius", SETS[i], sections.head.inscribed),
+                x_label: "y (m)".into(),
+                y_label: "z (m)".into(),
+                series: vec![Series::new("covered", covered)],
+                scatter: true,
+                equal_axes: true,
+                outlines,
+                ..Panel::default()
+            }
+        })
+        .collect();
+    out.push((
+        "fig8_projection_sections.svg".to_string(),
+        panels_svg(
+            "Projection looking along the rail and the largest sections (Fig. 8; paper: 2.6 x 2.5 m one arm, 5.2 x 4 m both)",
+            &panels,
+            3,
+        )?,
+    ));
+    Ok(out)
+}
+
+/// Bytes the report takes, roughly, for the disk check before the work starts.
+pub fn expected_size(cloud_points: usize) -> usize {
+    4 * (12 * cloud_points + 300) + 3_000_000
+}
+
+/// Writes summary.json, the PLY clouds and the figures into `staging`.
+pub fn write(
+    summary: &WorkspaceSummary,
+    workspace: &Workspace,
+    sections: &Sections,
+    staging: &Staging,
+) -> Result<(), WorkspaceReportError> {
+    let mut json = serde_json::to_string_pretty(summary)?;
+    json.push('\n');
+    staging.write("summary.json", json.as_bytes())?;
+    for m in &workspace.modes {
+        for (arm, name) in ["left", "right"].iter().enumerate() {
+            let comment = format!("dacr {name} head centres, {}, base frame B, m", m.mode.name());
+            staging.write(&format!("workspace_{name}_{}.ply", m.mode.name()), &ply(&m.clouds[arm], &comment))?;
+        }
+    }
+    for (name, svg) in figures(workspace, sections)? {
+        staging.write(&name, svg.as_bytes())?;
+    }
+    Ok(())
+}
+
+/// The one-screen text printed by `dacr workspace`.
+pub fn text(summary: &WorkspaceSummary) -> String {
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "workspace of {} (scenario {}), N = {} per mode, seed {}; {}",
+        summary.robot, summary.scenario, summary.samples, summary.seed, summary.frame
+    );
+    for m in &summary.modes {
+        let rail = match m.rail_model {
+            "fixed" => "rail fixed".to_string(),
+            model => format!("rail over {} m, {}", m.rail_travel_m, model.replace('_', " ")),
+        };
+        let _ = writeln!(out, "{} ({rail}): volumes by {}", m.mode, m.left_volume_method);
+        let exact = |pick: fn(&VolumesM3) -> f64| {
+            m.exact_grid
+                .iter()
+                .map(|g| format!("{} m: {:.3}", g.voxel_m, pick(&g.volumes)))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        let rows: [(&str, f64, fn(&VolumesM3) -> f64); 4] = [
+            ("left", m.left_volume_m3, |v| v.left_m3),
+            ("right", m.right_volume_m3, |v| v.right_m3),
+            ("union (AW)", m.union_volume_m3, |v| v.union_m3),
+            ("overlap", m.overlap_volume_m3, |v| v.overlap_m3),
+        ];
+        for (name, best, pick) in rows {
+            let _ = writeln!(
+                out,
+                "  {name:<11}{best:>9.3} m³   exact grids {}   Monte Carlo {:.3} ({} m voxels)",
+                if m.exact_grid.is_empty() { "-".to_string() } else { exact(pick) },
+                pick(&m.monte_carlo.estimate),
+                round_sig(m.monte_carlo.voxel_m, 3),
+            );
+        }
+        match &m.overlap_location {
+            Some(l) => {
+                let _ = writeln!(
+                    out,
+                    "  overlap lies in x {:.2}..{:.2}, y {:.2}..{:.2}, z {:.2}..{:.2} m, centroid ({:.2}, {:.2}, {:.2}) m",
+                    l.bounds_m[0][0],
+                    l.bounds_m[0][1],
+                    l.bounds_m[1][0],
+                    l.bounds_m[1][1],
+                    l.bounds_m[2][0],
+                    l.bounds_m[2][1],
+                    l.centroid_m[0],
+                    l.centroid_m[1],
+                    l.centroid_m[2]
+                );
+            }
+            None => {
+                let _ = writeln!(out, "  the two arms' sets do not overlap");
+            }
+        }
+        if let (Some(r), Some(note)) = (m.mode2_over_mode1_ratio, &m.ratio_note) {
+            let _ = writeln!(out, "  mode 2 / mode 1, one arm: {r:.3} (paper: 2.742, \"174.2 % larger\"): {note}");
+        }
+    }
+    let s = &summary.sections;
+    let _ = writeln!(
+        out,
+        "sections looking along the rail (head radius {} m, cells {} m; arches: {}):",
+        s.head_radius_m, s.cell_m, s.arch_rule
+    );
+    for (name, fit, paper) in [
+        ("left", &s.left, &s.paper_single_arm),
+        ("right", &s.right, &s.paper_single_arm),
+        ("both", &s.both, &s.paper_dual_arm),
+    ] {
+        let rect = fit.rectangle.as_ref().map_or("none".to_string(), |r| {
+            format!(
+                "{:.2} x {:.2} m ({:.1} m²) at y {:.2}..{:.2}, z {:.2}..{:.2}",
+                r.width_m, r.height_m, r.area_m2, r.y_m[0], r.y_m[1], r.z_m[0], r.z_m[1]
+            )
+        });
+        let arch = fit.arch.as_ref().map_or("none".to_string(), |a| {
+            format!(
+                "{:.2} x {:.2} m (walls {:.2} + rise {:.2}, {:.1} m²) centred at y {:.2}, floor z {:.2}",
+                a.width_m, a.height_m, a.wall_height_m, a.rise_m, a.area_m2, a.centre_y_m, a.floor_z_m
+            )
+        });
+        let _ = writeln!(
+            out,
+            "  {name:<6}rectangle {rect}\n        arch      {arch}\n        paper     {} x {} m",
+            paper.width_m, paper.height_m
+        );
+    }
+    out
+}

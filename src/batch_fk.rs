@@ -104,6 +104,7 @@ impl Lane for Lanes {
 /// then hold y mod 4) and |r| ≤ π/4 (three-part Cody–Waite); the Cephes minimax
 /// polynomials give sin r and cos r; the quadrant y mod 4 swaps them and sets signs.
 #[inline(always)]
+#[allow(clippy::excessive_precision)] // the Cephes constants as published
 pub fn sin_cos(x: Lanes) -> (Lanes, Lanes) {
     const ROUNDER: f64 = 6755399441055744.0; // 1.5 * 2^52
     const PI_2_A: f64 = 7.853981554508209228515625E-1 * 2.0;

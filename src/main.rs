@@ -21,6 +21,8 @@ enum Command {
     Kinematics(commands::kinematics::KinematicsArgs),
     /// The associated workspace of a scenario's robot: volumes in modes 1 and 2, and the sections it covers.
     Workspace(commands::workspace::WorkspaceArgs),
+    /// The cutting cycle for a laneway section (the paper's Fig. 10), written as a scenario.
+    Plan(commands::plan::PlanArgs),
 }
 
 fn main() -> ExitCode {
@@ -29,6 +31,7 @@ fn main() -> ExitCode {
         Command::Scenario(args) => commands::scenario::run(&args),
         Command::Kinematics(args) => commands::kinematics::run(&args),
         Command::Workspace(args) => commands::workspace::run(&args),
+        Command::Plan(args) => commands::plan::run(&args),
     };
     match outcome {
         Ok(code) => code,

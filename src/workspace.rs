@@ -555,6 +555,12 @@ impl Grid {
     }
 }
 
+/// The paper's virtual-link rail: per arm, its yaw axis point (x, y) and yaw sign; and L1.
+type VirtualLink = ([([f64; 2], f64); 2], f64);
+
+/// The first head centres drawn, per arm (root frame, m).
+type Clouds = [Vec<[f32; 3]>; 2];
+
 /// Algorithm 1 for one mode: the sampling ranges and how a sample becomes two heads.
 struct Sampler<'a> {
     batch: &'a HeadBatch,
@@ -562,8 +568,8 @@ struct Sampler<'a> {
     /// Per column: lower bound and width of the uniform draw.
     ranges: Vec<(f64, f64)>,
     rail: usize,
-    /// Virtual-link turn: per arm (yaw axis point (x, y), yaw sign), and L1.
-    virtual_link: Option<([([f64; 2], f64); 2], f64)>,
+    /// The paper's virtual-link turn, if used.
+    virtual_link: Option<VirtualLink>,
     stream: u64,
 }
 
@@ -648,7 +654,7 @@ impl<'a> Sampler<'a> {
         spec: &WorkspaceSpec,
         bounds: [[f64; 2]; 3],
         voxel: f64,
-    ) -> Result<(MonteCarlo, [Vec<[f32; 3]>; 2]), WorkspaceError> {
+    ) -> Result<(MonteCarlo, Clouds), WorkspaceError> {
         let grid = Grid::new(bounds, voxel)?;
         let chunks = spec.samples.div_ceil(CHUNK);
         let workers = spec.threads.min(chunks as usize).max(1);

@@ -484,7 +484,8 @@ pub fn text(summary: &WorkspaceSummary) -> String {
                 .collect::<Vec<_>>()
                 .join(", ")
         };
-        let rows: [(&str, f64, fn(&VolumesM3) -> f64); 4] = [
+        type Pick = fn(&VolumesM3) -> f64;
+        let rows: [(&str, f64, Pick); 4] = [
             ("left", m.left_volume_m3, |v| v.left_m3),
             ("right", m.right_volume_m3, |v| v.right_m3),
             ("union (AW)", m.union_volume_m3, |v| v.union_m3),

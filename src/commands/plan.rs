@@ -1,0 +1,121 @@
+//! `dacr plan --section WxH`: the cutting cycle for a laneway section, written as a
+//! scenario that `dacr scenario` runs.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::{Context, Result, bail};
+use dacr::plan::{PlanSpec, plan};
+use dacr::scenario::Scenario;
+use dacr::workspace::scenario_robot;
+
+#[derive(clap::Args)]
+pub struct PlanArgs {
+    /// The section's net width and height (floor to crown), m, as WIDTHxHEIGHT, e.g. 5.2x4.
+    #[arg(long, value_name = "WIDTHxHEIGHT")]
+    pub section: String,
+    /// An arched section: the arch's rise above the walls, m (default: a rectangular section).
+    #[arg(long, value_name = "RISE")]
+    pub arch: Option<f64>,
+    /// Width of the strip in the middle that both arms cut, m.
+    #[arg(long, value_name = "METRES", default_value_t = 0.5)]
+    pub overlap: f64,
+    /// The section's floor, z in the base frame B, m (default: the lowest head-centre reach minus the head radius).
+    #[arg(long, allow_hyphen_values = true)]
+    pub floor: Option<f64>,
+    /// The face plane x in the base frame B, m (default: the one that lifts the joint limits least).
+    #[arg(long)]
+    pub face: Option<f64>,
+    /// Longest piece of the path between two joint points on the face, m.
+    #[arg(long, default_value_t = 0.25)]
+    pub via_spacing: f64,
+    /// Most a prismatic joint's range may be lifted, m.
+    #[arg(long, default_value_t = 1.0)]
+    pub max_lift_length: f64,
+    /// Most a revolute joint's range may be lifted, degrees.
+    #[arg(long, default_value_t = 45.0)]
+    pub max_lift_angle: f64,
+    /// The scenario whose robot, rates, controller and clearances the plan uses (default: the built-in defaults).
+    #[arg(long)]
+    pub scenario: Option<PathBuf>,
+    /// The scenario file to write (default: plan_<W>x<H>.ron, the decimal point as p).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+/// "5.2x4" ⇒ (5.2, 4.0).
+fn parse_section(text: &str) -> Result<(f64, f64)> {
+    let (w, h) = text
+        .split_once(['x', 'X'])
+        .with_context(|| format!("--section `{text}`: give WIDTHxHEIGHT in metres, e.g. 5.2x4"))?;
+    let number = |s: &str, what: &str| -> Result<f64> {
+        s.trim().parse::<f64>().with_context(|| format!("--section `{text}`: the {what} `{s}` is not a number"))
+    };
+    Ok((number(w, "width")?, number(h, "height")?))
+}
+
+pub fn run(args: &PlanArgs) -> Result<ExitCode> {
+    let (width, height) = parse_section(&args.section)?;
+    let base = match &args.scenario {
+        Some(file) => Scenario::load(&super::scenario::find_scenario(file), &[])?,
+        None => Scenario::from_ron_str("()", std::path::Path::new("plan.ron"), &[])?,
+    };
+    let robot = scenario_robot(&base)?;
+    let mut spec = PlanSpec::section(width, height);
+    spec.arch_rise = args.arch.unwrap_or(0.0);
+    spec.overlap = args.overlap;
+    spec.floor = args.floor;
+    spec.face = args.face;
+    spec.via_spacing = args.via_spacing;
+    spec.max_lift_length = args.max_lift_length;
+    spec.max_lift_angle = args.max_lift_angle.to_radians();
+    if !(spec.max_lift_length >= 0.0 && spec.max_lift_angle >= 0.0) {
+        bail!("--max-lift-length and --max-lift-angle must not be negative");
+    }
+    let target = args.out.clone().unwrap_or_else(|| {
+        let name = |v: f64| format!("{v}").replace('.', "p");
+        PathBuf::from(format!("plan_{}x{}.ron", name(width), name(height)))
+    });
+    let plan = plan(&base, &robot, &spec, &target)?;
+    std::fs::write(&target, &plan.scenario_text)
+        .with_context(|| format!("{}: cannot write the scenario", target.display()))?;
+
+    // what the plan is, on one screen
+    println!(
+        "{} x {} m {} section, centred on the machine, floor z = {:.3} m, face x = {:.3} m (base frame B)",
+        width,
+        height,
+        if spec.arch_rise > 0.0 { format!("arched (rise {} m)", spec.arch_rise) } else { "rectangular".into() },
+        plan.floor,
+        plan.face
+    );
+    println!(
+        "{} passes an arm, {:.3} m apart (head diameter {:.3} m, at most {:.3} m), overlap strip {} m; {} joint points",
+        plan.levels.len(),
+        plan.spacing,
+        2.0 * plan.head.inscribed,
+        2.0 * plan.head.inscribed * (1.0 - spec.pass_margin),
+        spec.overlap,
+        plan.points.len()
+    );
+    if plan.lifts.is_empty() {
+        println!("within the URDF's joint limits");
+    }
+    for lift in &plan.lifts {
+        println!("lifted {} {} limit {} -> {} (by {:.4})", lift.joint, lift.bound, lift.from, lift.to, lift.by());
+    }
+    println!(
+        "one arm's path {:.1} s; the right arm starts {:.1} s late; cycle {:.1} s, the rail advancing {:.3} m",
+        plan.path_duration,
+        plan.start_offset,
+        plan.cycle_duration,
+        plan.cycle_duration * base.scenario.rail_speed
+    );
+    println!(
+        "head centres at least {:.3} m apart; at most {:.3} m off the face plane between joint points -> {}",
+        plan.min_head_distance,
+        plan.max_face_deviation,
+        target.display()
+    );
+    Ok(ExitCode::SUCCESS)
+}

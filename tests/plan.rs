@@ -1,0 +1,202 @@
+//! `dacr plan`: the cycle for a section, held to what the issue asks of it with the
+//! kinematic model (the physics collision check comes with the monitor).
+
+mod common;
+
+use std::path::{Path, PathBuf};
+
+use common::repo_path;
+use dacr::model::Model;
+use dacr::plan::{Plan, PlanSpec, plan};
+use dacr::scenario::Scenario;
+use dacr::workspace::scenario_robot;
+
+/// The head radius of urdf/dacr.urdf's drum (radius 0.5 m, length 1 m), m.
+const HEAD_RADIUS: f64 = 0.5;
+
+fn plan_for(width: f64, height: f64, rise: f64, target: &Path) -> Result<Plan, dacr::plan::PlanError> {
+    let base = Scenario::from_ron_str("()", Path::new("plan.ron"), &[]).unwrap();
+    let robot = scenario_robot(&base).unwrap();
+    let mut spec = PlanSpec::section(width, height);
+    spec.arch_rise = rise;
+    plan(&base, &robot, &spec, target)
+}
+
+fn model_of(text: &str, target: &Path) -> Model {
+    let file = Scenario::from_ron_str(text, target, &[]).unwrap_or_else(|e| panic!("{e}"));
+    Model::build(&file).unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn shipped() -> (Plan, Model) {
+    let target = repo_path("scenarios/plan_5p2x4.ron");
+    let plan = plan_for(5.2, 4.0, 0.0, &target).unwrap();
+    let model = model_of(&plan.scenario_text, &target);
+    (plan, model)
+}
+
+/// Both heads in the base frame B at time t.
+fn heads_b(model: &Model, t: f64) -> [[f64; 3]; 2] {
+    let mut q = model.reference.at(t).q;
+    q[model.robot.rail] = 0.0;
+    dacr::head_poses(&model.robot, &q).map(|p| {
+        let v = p.translation.vector;
+        [v.x, v.y, v.z]
+    })
+}
+
+#[test]
+fn the_shipped_large_section_scenario_is_what_the_planner_writes() {
+    let (plan, _) = shipped();
+    let shipped = std::fs::read_to_string(repo_path("scenarios/plan_5p2x4.ron")).unwrap();
+    assert_eq!(
+        plan.scenario_text, shipped,
+        "regenerate with: dacr plan --section 5.2x4 --out scenarios/plan_5p2x4.ron"
+    );
+}
+
+#[test]
+fn the_planned_cycle_runs_to_completion_in_the_co_simulation() {
+    let model = common::scenario_model("plan_5p2x4.ron", &[]);
+    let (run, summary) = common::run_and_summarise(&model);
+    assert_eq!(run.outcome, dacr::sim::Outcome::Completed, "{:?}", summary.failure);
+    assert_eq!(summary.mode, "mode2");
+    // the controller tracks the planned relative pose to the paper's accuracy (0.01837 m)
+    assert!(summary.max_relative_error_after_step_100_m.unwrap() < 0.05, "{summary:?}");
+}
+
+#[test]
+fn only_one_head_is_in_the_overlap_strip_and_the_heads_keep_apart() {
+    let (plan, model) = shipped();
+    let strip = 0.5 * plan.spec.overlap;
+    let near = strip + HEAD_RADIUS + 0.2;
+    let least = 2.0 * HEAD_RADIUS + 0.2;
+    for k in 0..=model.control_steps {
+        let t = k as f64 * model.control_period;
+        let [l, r] = heads_b(&model, t);
+        // a head cuts in the strip when its drum (radius 0.5 m) reaches |y| < strip
+        let (l_in, r_in) = (l[1] - HEAD_RADIUS < strip, r[1] + HEAD_RADIUS > -strip);
+        assert!(!(l_in && r_in), "t = {t:.1} s: both heads in the overlap strip ({l:?}, {r:?})");
+        if l[1] < near || r[1] > -near {
+            let d = ((l[0] - r[0]).powi(2) + (l[1] - r[1]).powi(2) + (l[2] - r[2]).powi(2)).sqrt();
+            assert!(d >= least, "t = {t:.1} s: heads {d:.3} m apart < {least} m near the strip");
+        }
+    }
+    assert!(plan.start_offset > 0.0, "the second arm starts late");
+}
+
+#[test]
+fn no_rock_is_left_between_the_passes() {
+    let (plan, model) = shipped();
+    // head centres on the face at 100 Hz, in (y, z)
+    let steps = (model.duration() * 100.0).round() as usize;
+    let mut centres = Vec::new();
+    for k in 0..=steps {
+        for head in heads_b(&model, k as f64 * 0.01) {
+            centres.push((head[1], head[2]));
+        }
+    }
+    // every point of the 5.2 x 4 m section (5 cm grid) lies within the head radius of a
+    // centre, but for the corners no round head reaches: those beyond r of the
+    // rectangle r inside the section
+    let (floor, width, height) = (plan.floor, 5.2, 4.0);
+    let (half, top) = (0.5 * width - HEAD_RADIUS, floor + height - HEAD_RADIUS);
+    for i in 0..=104 {
+        for j in 0..=80 {
+            let (y, z) = (-0.5 * width + width * i as f64 / 104.0, floor + height * j as f64 / 80.0);
+            let (cy, cz) = (y.clamp(-half, half), z.clamp(floor + HEAD_RADIUS, top));
+            if (y - cy).hypot(z - cz) > HEAD_RADIUS {
+                continue;
+            }
+            let nearest = centres.iter().map(|&(cy, cz)| (y - cy).hypot(z - cz)).fold(f64::INFINITY, f64::min);
+            assert!(nearest <= HEAD_RADIUS + 0.01, "rock left at (y {y:.2}, z {z:.2}): nearest head {nearest:.3} m");
+        }
+    }
+    // and the heads stay on the face plane
+    assert!(plan.max_face_deviation < 0.01, "{} m", plan.max_face_deviation);
+}
+
+#[test]
+fn the_joints_keep_within_their_velocity_limits_and_the_lifted_ranges() {
+    let (plan, model) = shipped();
+    let robot = &model.robot;
+    let h = 0.01;
+    let steps = (model.duration() / h).round() as usize;
+    for k in 0..steps {
+        let (a, b) = (model.reference.at(k as f64 * h).q, model.reference.at((k + 1) as f64 * h).q);
+        for (d, dof) in robot.dofs.iter().enumerate() {
+            let rate = (b[d] - a[d]).abs() / h;
+            assert!(
+                rate <= dof.limits.velocity * 1.001,
+                "{}: {rate:.4} > {} at t = {:.2}",
+                dof.name,
+                dof.limits.velocity,
+                k as f64 * h
+            );
+            assert!(
+                dof.limits.contains(a[d]),
+                "{} = {} outside [{}, {}]",
+                dof.name,
+                a[d],
+                dof.limits.lower,
+                dof.limits.upper
+            );
+        }
+    }
+    // the large section needs the booms longer and the yaws further in than the URDF allows
+    let urdf = common::shipped_robot();
+    let lifted: Vec<(&str, &str)> = plan.lifts.iter().map(|l| (l.joint.as_str(), l.bound)).collect();
+    for expected in [("left_boom", "upper"), ("left_yaw", "lower"), ("right_boom", "upper"), ("right_yaw", "upper")] {
+        assert!(lifted.contains(&expected), "{expected:?} not lifted: {lifted:?}");
+    }
+    for lift in &plan.lifts {
+        let d = urdf.dof_index(&lift.joint).unwrap();
+        let column = d - 1;
+        let reached = plan.points.iter().map(|p| p[column]);
+        let extreme = if lift.bound == "upper" {
+            reached.fold(f64::NEG_INFINITY, f64::max)
+        } else {
+            reached.fold(f64::INFINITY, f64::min)
+        };
+        // lifted just enough: the written bound is the points' extreme, rounded out to 1e-4
+        assert!((lift.to - extreme).abs() <= 1e-4, "{}: {} vs {extreme}", lift.joint, lift.to);
+        let range = model.robot.dofs[d].limits;
+        assert_eq!(if lift.bound == "upper" { range.upper } else { range.lower }, lift.to, "{}", lift.joint);
+    }
+}
+
+#[test]
+fn an_arched_section_is_planned_and_builds() {
+    let target = std::env::temp_dir().join(format!("dacr-plan-arch-{}.ron", std::process::id()));
+    let plan = plan_for(5.2, 4.0, 1.5, &target).unwrap();
+    let model = model_of(&plan.scenario_text, &target);
+    assert!(model.laneway.as_ref().is_some_and(|l| l.shape == dacr::scenario::SectionShape::Arched));
+    // the top pass runs just under the crown
+    assert!((plan.levels[0] - (plan.floor + 4.0 - HEAD_RADIUS)).abs() < 1e-9);
+}
+
+#[test]
+fn a_section_out_of_reach_is_refused_naming_the_first_point_and_how_far() {
+    let target = PathBuf::from("plan_8x6.ron");
+    let error = plan_for(8.0, 6.0, 0.0, &target).unwrap_err().to_string();
+    for word in ["out of reach", "left arm's pass 1", "left_boom", "beyond"] {
+        assert!(error.contains(word), "`{word}` not in: {error}");
+    }
+}
+
+#[test]
+fn the_plan_command_writes_a_scenario_that_loads() {
+    let out = std::env::temp_dir().join(format!("dacr-plan-cli-{}.ron", std::process::id()));
+    let result = std::process::Command::new(env!("CARGO_BIN_EXE_dacr"))
+        .args(["plan", "--section", "5.2x4", "--overlap", "0.5", "--out", out.to_str().unwrap()])
+        .current_dir(repo_path(""))
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&result.stdout);
+    assert!(result.status.success(), "{stdout}{}", String::from_utf8_lossy(&result.stderr));
+    assert!(stdout.contains("lifted left_boom upper limit 4.88 ->"), "{stdout}");
+    let text = std::fs::read_to_string(&out).unwrap();
+    let model = model_of(&text, &out);
+    assert_eq!(model.mode, dacr::scenario::Mode::Mode2);
+    assert!((model.reference.rail_speed - 0.02).abs() < 1e-15);
+    let _ = std::fs::remove_file(&out);
+}

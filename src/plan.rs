@@ -802,3 +802,53 @@ fn relative_to(path: &Path, target: &Path) -> std::path::PathBuf {
     }
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_head_follows_the_walls_and_the_arch_a_radius_inside() {
+        // semicircular arch of span 4 m springing at z = 1: circle centre z = 1, radius 2
+        let outline = Outline { half: 2.0, r: 0.5, circle: Some((1.0, 2.0)) };
+        assert_eq!(outline.outer(0.0), 1.5);
+        assert_eq!(outline.outer(1.0), 1.5);
+        // 1.5 m above the springing line the circle 0.5 m inside has |b| = 0
+        assert!(outline.outer(2.5).abs() < 1e-12);
+        assert!((outline.outer(2.2) - (1.5f64 * 1.5 - 1.2 * 1.2).sqrt()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn an_s_path_alternates_its_ends_and_comes_back_up_its_outer_side() {
+        let outline = Outline { half: 2.6, r: 0.5, circle: None };
+        let path = s_path(&[3.0, 2.4, 1.8, 1.2], -0.25, Some(0.25), &outline, 1.0);
+        let ends: Vec<(f64, f64)> = path.iter().map(|w| (w.b, w.z)).collect();
+        assert_eq!(
+            ends,
+            [
+                (2.1, 3.0),
+                (-0.25, 3.0),
+                (-0.25, 2.4),
+                (2.1, 2.4),
+                (2.1, 1.8),
+                (-0.25, 1.8),
+                (-0.25, 1.2),
+                (2.1, 1.2),
+                (2.1, 3.0)
+            ]
+        );
+        assert!(path.iter().filter(|w| w.outer).all(|w| w.b == 2.1));
+    }
+
+    #[test]
+    fn lifted_limits_are_rounded_outwards_to_a_ten_thousandth() {
+        let robot = Robot::load(Path::new("urdf/dacr.urdf"), &crate::robot::RobotNames::default()).unwrap();
+        let arm_dofs: Vec<usize> = (1..7).collect();
+        let points = vec![vec![-1.60001, 0.5, 4.9000001, 0.2, 0.5, 4.5], vec![-1.0, 0.4, 4.5, 0.3, 0.2, 4.2]];
+        let lifts = lifts(&robot, &arm_dofs, &points);
+        assert_eq!(lifts.len(), 2, "{lifts:?}");
+        assert_eq!((lifts[0].joint.as_str(), lifts[0].bound, lifts[0].to), ("left_yaw", "lower", -1.6001));
+        assert_eq!((lifts[1].joint.as_str(), lifts[1].bound, lifts[1].to), ("left_boom", "upper", 4.9001));
+        assert!((lifts[1].by() - 0.0201).abs() < 1e-12);
+    }
+}

@@ -5,8 +5,9 @@ use std::fmt::Write as _;
 
 use serde::Serialize;
 
-use crate::output::{OutputError, Staging};
+use crate::output::Staging;
 use crate::plot::{Panel, PlotError, Series, panels_svg};
+use crate::report::ReportError;
 use crate::section::{Arch, Coverage, HeadSize, Rectangle, SectionFit};
 use crate::workspace::{Location, ModeResult, SetVolumes, Workspace, WorkspaceMode, round_sig};
 
@@ -19,17 +20,6 @@ pub const PAPER_DUAL_ARM: (f64, f64) = (5.2, 4.0);
 
 /// Head centres drawn per series in a figure.
 const PLOT_POINTS: usize = 3000;
-
-/// A report that could not be written.
-#[derive(Debug, thiserror::Error)]
-pub enum WorkspaceReportError {
-    #[error(transparent)]
-    Output(#[from] OutputError),
-    #[error(transparent)]
-    Plot(#[from] PlotError),
-    #[error("summary.json: {0}")]
-    Json(#[from] serde_json::Error),
-}
 
 /// The largest sections of each arm and of both, on the dilated projection.
 #[derive(Clone, Debug, PartialEq)]
@@ -218,7 +208,7 @@ pub struct WorkspaceSummary {
 fn ratio_note(mode2: &ModeResult, ratio: f64) -> String {
     if mode2.paper_virtual_link {
         format!(
-            "{ratio:.3} with the paper's virtual-link rail (the yaw reference turned by -atan(s/L1) over T = {} m) against its 2.742; the rest of the difference is the travel T and Monte Carlo voxel size the paper does not state",
+            "{ratio:.3} by Monte Carlo in both modes with the paper's virtual-link rail (the yaw reference turned by -atan(s/L1) over T = {} m) against its 2.742; the rest of the difference is the travel T, N and voxel size, which the paper does not state",
             mode2.rail_travel
         )
     } else {
@@ -233,7 +223,8 @@ impl WorkspaceSummary {
     /// The summary of a computed workspace and its sections.
     pub fn of(scenario: &str, robot: &str, workspace: &Workspace, sections: &Sections) -> WorkspaceSummary {
         let [m1, m2] = &workspace.modes;
-        let (v1, _) = m1.best();
+        // a ratio compares volumes by one method: Monte Carlo both where mode 2 has no exact grid
+        let v1 = if m2.exact.is_empty() { m1.monte_carlo.estimate } else { m1.best().0 };
         let modes = workspace
             .modes
             .iter()
@@ -241,6 +232,7 @@ impl WorkspaceSummary {
                 let (v, method) = m.best();
                 let is2 = m.mode == WorkspaceMode::Mode2;
                 let ratio = |a: f64, b: f64| (is2 && b > 0.0).then(|| a / b);
+                let v2 = if is2 && m.exact.is_empty() { m.monte_carlo.estimate } else { v };
                 let overlap_method = method.clone();
                 ModeSummary {
                     mode: m.mode.name(),
@@ -259,11 +251,11 @@ impl WorkspaceSummary {
                     overlap_volume_m3: v.overlap,
                     overlap_volume_method: overlap_method,
                     overlap_location: m.exact.last().and_then(|g| g.overlap).map(Into::into),
-                    mode2_over_mode1_ratio: ratio(v.left, v1.left),
-                    right_mode2_over_mode1_ratio: ratio(v.right, v1.right),
-                    union_mode2_over_mode1_ratio: ratio(v.union, v1.union),
+                    mode2_over_mode1_ratio: ratio(v2.left, v1.left),
+                    right_mode2_over_mode1_ratio: ratio(v2.right, v1.right),
+                    union_mode2_over_mode1_ratio: ratio(v2.union, v1.union),
                     paper_mode2_over_mode1_ratio: is2.then_some(PAPER_RATIO),
-                    ratio_note: ratio(v.left, v1.left).map(|r| ratio_note(m2, r)),
+                    ratio_note: ratio(v2.left, v1.left).map(|r| ratio_note(m2, r)),
                     exact_grid: m
                         .exact
                         .iter()
@@ -447,7 +439,7 @@ pub fn write(
     workspace: &Workspace,
     sections: &Sections,
     staging: &Staging,
-) -> Result<(), WorkspaceReportError> {
+) -> Result<(), ReportError> {
     let mut json = serde_json::to_string_pretty(summary)?;
     json.push('\n');
     staging.write("summary.json", json.as_bytes())?;

@@ -98,6 +98,9 @@ pub fn run(args: &PlanArgs) -> Result<ExitCode> {
         spec.overlap,
         plan.points.len()
     );
+    if !plan.trimmed {
+        println!("no trim back up the outer sides: with it no start offset would keep the heads apart");
+    }
     if plan.lifts.is_empty() {
         println!("within the URDF's joint limits");
     }

@@ -221,20 +221,28 @@ impl PointStep {
         }
     }
 
-    /// v ← origin · motion(q) · v.
+    /// The angle a revolute step turns by at coordinate `q`, if it is revolute.
     #[inline(always)]
-    fn apply(&self, v: &mut [Lanes; 3], q: Lanes) {
+    fn angle(&self, q: Lanes) -> Option<Lanes> {
+        match self.motion {
+            Motion::RotateCoordinate { sign, offset, .. } => Some(Lanes::splat(offset) + Lanes::splat(sign) * q),
+            Motion::RotateAxis { .. } => Some(q),
+            _ => None,
+        }
+    }
+
+    /// v ← origin · motion(q) · v, with the sine and cosine of a revolute step's angle.
+    #[inline(always)]
+    fn apply(&self, v: &mut [Lanes; 3], q: Lanes, (s, c): (Lanes, Lanes)) {
         let splat = Lanes::splat;
         match self.motion {
-            Motion::RotateCoordinate { k, sign, offset } => {
-                let (s, c) = sin_cos(splat(offset) + splat(sign) * q);
+            Motion::RotateCoordinate { k, .. } => {
                 let (i, j) = other_axes(k);
                 let (a, b) = (v[i], v[j]);
                 v[i] = c * a - s * b;
                 v[j] = s * a + c * b;
             }
             Motion::RotateAxis { axis } => {
-                let (s, c) = sin_cos(q);
                 let a = [splat(axis[0]), splat(axis[1]), splat(axis[2])];
                 let dot = a[0] * v[0] + a[1] * v[1] + a[2] * v[2];
                 let cross = [a[1] * v[2] - a[2] * v[1], a[2] * v[0] - a[0] * v[2], a[0] * v[1] - a[1] * v[0]];
@@ -297,15 +305,35 @@ impl HeadBatch {
     /// d of each. Returns `[arm][axis]`, left first.
     #[inline(always)]
     pub fn heads(&self, q: &[Lanes]) -> [[Lanes; 3]; 2] {
-        [self.head(0, q), self.head(1, q)]
+        // every sine and cosine first, so that they overlap in the pipeline
+        const MOST: usize = 8;
+        let none = (Lanes::splat(0.0), Lanes::splat(1.0));
+        let mut trig = [[none; MOST]; 2];
+        if self.arms[0].len() > MOST || self.arms[1].len() > MOST {
+            return [self.head(0, q, None), self.head(1, q, None)];
+        }
+        for (arm, steps) in self.arms.iter().enumerate() {
+            for (i, step) in steps.iter().enumerate() {
+                if let Some(angle) = step.angle(q[step.dof]) {
+                    trig[arm][i] = sin_cos(angle);
+                }
+            }
+        }
+        [self.head(0, q, Some(&trig[0])), self.head(1, q, Some(&trig[1]))]
     }
 
+    /// One arm's head centre; the steps' sines and cosines given, or taken as they come.
     #[inline(always)]
-    fn head(&self, arm: usize, q: &[Lanes]) -> [Lanes; 3] {
+    fn head(&self, arm: usize, q: &[Lanes], trig: Option<&[(Lanes, Lanes)]>) -> [Lanes; 3] {
         let tip = self.tips[arm];
         let mut v = [Lanes::splat(tip[0]), Lanes::splat(tip[1]), Lanes::splat(tip[2])];
-        for step in self.arms[arm].iter().rev() {
-            step.apply(&mut v, q[step.dof]);
+        for (i, step) in self.arms[arm].iter().enumerate().rev() {
+            let q = q[step.dof];
+            let sc = match trig {
+                Some(t) => t[i],
+                None => step.angle(q).map_or((Lanes::splat(0.0), Lanes::splat(1.0)), sin_cos),
+            };
+            step.apply(&mut v, q, sc);
         }
         v
     }

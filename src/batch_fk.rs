@@ -279,6 +279,8 @@ pub struct HeadBatch {
     arms: [Vec<PointStep>; 2],
     /// Each head centre in the frame of its arm's last movable joint.
     tips: [[f64; 3]; 2],
+    /// Revolute steps of each arm.
+    revolute: [usize; 2],
     ndofs: usize,
 }
 
@@ -293,7 +295,13 @@ impl HeadBatch {
                 [t.x, t.y, t.z]
             })
         });
-        HeadBatch { arms, tips, ndofs: robot.ndofs() }
+        let revolute = arms.each_ref().map(|steps: &Vec<PointStep>| {
+            steps
+                .iter()
+                .filter(|s| matches!(s.motion, Motion::RotateCoordinate { .. } | Motion::RotateAxis { .. }))
+                .count()
+        });
+        HeadBatch { arms, tips, revolute, ndofs: robot.ndofs() }
     }
 
     /// Number of columns a configuration has.
@@ -305,33 +313,41 @@ impl HeadBatch {
     /// d of each. Returns `[arm][axis]`, left first.
     #[inline(always)]
     pub fn heads(&self, q: &[Lanes]) -> [[Lanes; 3]; 2] {
-        // every sine and cosine first, so that they overlap in the pipeline
-        const MOST: usize = 8;
-        let none = (Lanes::splat(0.0), Lanes::splat(1.0));
-        let mut trig = [[none; MOST]; 2];
-        if self.arms[0].len() > MOST || self.arms[1].len() > MOST {
+        // every sine and cosine first (revolute steps in order), so that they overlap
+        const MOST: usize = 4;
+        if self.revolute.iter().any(|&n| n > MOST) {
             return [self.head(0, q, None), self.head(1, q, None)];
         }
+        let none = (Lanes::splat(0.0), Lanes::splat(1.0));
+        let mut trig = [[none; MOST]; 2];
         for (arm, steps) in self.arms.iter().enumerate() {
-            for (i, step) in steps.iter().enumerate() {
+            let mut n = 0;
+            for step in steps {
                 if let Some(angle) = step.angle(q[step.dof]) {
-                    trig[arm][i] = sin_cos(angle);
+                    trig[arm][n] = sin_cos(angle);
+                    n += 1;
                 }
             }
         }
         [self.head(0, q, Some(&trig[0])), self.head(1, q, Some(&trig[1]))]
     }
 
-    /// One arm's head centre; the steps' sines and cosines given, or taken as they come.
+    /// One arm's head centre; its revolute steps' sines and cosines given in step
+    /// order, or taken as they come.
     #[inline(always)]
     fn head(&self, arm: usize, q: &[Lanes], trig: Option<&[(Lanes, Lanes)]>) -> [Lanes; 3] {
         let tip = self.tips[arm];
         let mut v = [Lanes::splat(tip[0]), Lanes::splat(tip[1]), Lanes::splat(tip[2])];
-        for (i, step) in self.arms[arm].iter().enumerate().rev() {
+        let mut n = self.revolute[arm];
+        for step in self.arms[arm].iter().rev() {
             let q = q[step.dof];
-            let sc = match trig {
-                Some(t) => t[i],
-                None => step.angle(q).map_or((Lanes::splat(0.0), Lanes::splat(1.0)), sin_cos),
+            let sc = match (step.angle(q), trig) {
+                (Some(_), Some(t)) => {
+                    n -= 1;
+                    t[n]
+                }
+                (Some(angle), None) => sin_cos(angle),
+                (None, _) => (Lanes::splat(0.0), Lanes::splat(1.0)),
             };
             step.apply(&mut v, q, sc);
         }

@@ -82,20 +82,20 @@ pub struct Arch {
 }
 
 impl Arch {
-    /// The outline, floor corners first, counter-clockwise (b, z), with `n` points on the arch.
+    /// The outline, counter-clockwise from the lower left corner (b, z), with `n` + 1
+    /// points on the arch from the right wall's top to the left's.
     pub fn outline(&self, n: usize) -> Vec<(f64, f64)> {
         let half = 0.5 * self.width;
         let top = self.floor + self.wall_height;
-        let mut points = vec![(self.centre - half, self.floor), (self.centre + half, self.floor)];
         let radius = arch_radius(self.width, self.rise);
+        // the arch's centre lies `below` under the wall tops; a is the angle from the vertical
         let below = radius - self.rise;
-        let reach = half.atan2(-below);
+        let reach = half.atan2(below);
+        let mut points = vec![(self.centre - half, self.floor), (self.centre + half, self.floor)];
         for i in 0..=n {
-            let angle = -reach + 2.0 * reach * i as f64 / n as f64;
-            points.push((self.centre + radius * angle.sin(), top - below + radius * angle.cos()));
+            let a = reach - 2.0 * reach * i as f64 / n as f64;
+            points.push((self.centre + radius * a.sin(), top - below + radius * a.cos()));
         }
-        points.reverse();
-        points.rotate_right(2);
         points
     }
 }
@@ -436,6 +436,13 @@ mod tests {
         assert!((arch.height - 5.0).abs() <= h + 1e-9, "{arch:?}");
         let rect = fit.rectangle.unwrap();
         assert!((rect.area - 20.0).abs() < 1e-9);
-        assert_eq!(arch.outline(8).len(), 11);
+        let outline = arch.outline(8);
+        assert_eq!(outline.len(), 11);
+        // the arch starts on the right wall's top and ends on the left's, through the crown
+        let (right, left, crown) = (outline[2], outline[10], outline[6]);
+        let top = arch.floor + arch.wall_height;
+        assert!((right.0 - (arch.centre + 2.0)).abs() < 1e-9 && (right.1 - top).abs() < 1e-9, "{right:?}");
+        assert!((left.0 - (arch.centre - 2.0)).abs() < 1e-9 && (left.1 - top).abs() < 1e-9, "{left:?}");
+        assert!((crown.1 - (arch.floor + arch.height)).abs() < 1e-9, "{crown:?}");
     }
 }

@@ -92,7 +92,7 @@ pub enum WorkspaceError {
     InvertedRange { joint: String, lower: f64, upper: f64 },
     #[error("the Monte Carlo grid would hold {voxels} voxels at {voxel} m; give a larger voxel or fewer samples")]
     GridTooLarge { voxels: u64, voxel: f64 },
-    #[error("{0}")]
+    #[error(transparent)]
     Reach(#[from] ReachError),
 }
 

@@ -7,7 +7,7 @@ use std::hint::black_box;
 use std::path::Path;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use dacr::batch_fk::{HeadBatch, Kernel, Lanes, vectorised};
+use dacr::batch_fk::{HeadBatch, Kernel, LANES, Lanes, vectorised};
 use dacr::random::Xoshiro256PlusPlus;
 use dacr::section::HeadSize;
 use dacr::workspace::{Workspace, WorkspaceSpec};
@@ -25,14 +25,14 @@ fn robot() -> Robot {
 /// Lane groups of random configurations within the URDF's limits.
 fn configurations(robot: &Robot, seed: u64) -> Vec<Vec<Lanes>> {
     let mut rng = Xoshiro256PlusPlus::from_seed(seed);
-    (0..BLOCK / 4)
+    (0..BLOCK / LANES)
         .map(|_| {
             robot
                 .dofs
                 .iter()
                 .map(|d| {
                     let (lo, hi) = (d.limits.lower, d.limits.upper);
-                    Lanes([0; 4].map(|_| lo + rng.next_f64() * (hi - lo)))
+                    Lanes([0; LANES].map(|_| lo + rng.next_f64() * (hi - lo)))
                 })
                 .collect()
         })
@@ -49,7 +49,7 @@ impl Kernel for Block<'_> {
     type Output = f64;
     #[inline(always)]
     fn run(self) -> f64 {
-        let mut sum = Lanes([0.0; 4]);
+        let mut sum = Lanes([0.0; LANES]);
         for q in self.groups {
             let [l, r] = self.batch.heads(q);
             sum = sum + l[0] + l[1] + l[2] + r[0] + r[1] + r[2];

@@ -1,11 +1,12 @@
-//! (&Robot, configurations in groups of four) ⇒ both cutter-head centres, four at a time.
+//! (&Robot, configurations in groups of `LANES`) ⇒ both cutter-head centres, a group at a time.
 //!
 //! The forward kinematics of the robot's compiled chains (`chain::Chains`: the same
 //! steps, origins, coordinate axes, angle offsets and tip offsets that `head_poses`
 //! walks), specialised for sampling: only the head centre is wanted, so each arm's
 //! chain is applied to the tip point from the tip back to the root (a rotation of a
 //! point about a coordinate axis is two multiply-adds a coordinate, where moving a
-//! frame costs six), with four configurations in the lanes of [`Lanes`].
+//! frame costs six), with eight configurations in the lanes of [`Lanes`] (eight
+//! rather than four: twice the independent work measured 36 % faster on our machine).
 //!
 //! Two choices serve speed without giving up reproducibility:
 //! - `wide::f64x4::sin_cos` costs 33 ns a call in SSE2 code (its range reduction uses
@@ -18,43 +19,53 @@
 
 use std::ops::{Add, Mul, Neg, Sub};
 
-use crate::chain::{Lane, Step, other_axes};
+use crate::chain::{Lane, Step};
 use crate::robot::{JointKind, Robot};
 
-/// Four f64 in lanes: plain arrays, which the compiler turns into the vector
-/// instructions of the function they are inlined into (two SSE2 or one AVX register).
+/// Configurations evaluated together: a value in two AVX2 registers (four SSE2 ones),
+/// which gives the processor independent work to overlap.
+pub const LANES: usize = 8;
+
+/// `LANES` f64: plain arrays, which the compiler turns into the vector instructions of
+/// the function they are inlined into.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[repr(C, align(32))]
-pub struct Lanes(pub [f64; 4]);
+pub struct Lanes(pub [f64; LANES]);
 
-// Hot code below builds arrays element by element: `std::array::from_fn` and
+// Hot code below builds arrays in plain loops: `std::array::from_fn` and
 // `<[T; N]>::map` are not always inlined, and code that is not inlined into the
 // kernel is not compiled for AVX2.
 impl Lanes {
     #[inline(always)]
     fn of(f: impl Fn(usize) -> f64) -> Lanes {
-        Lanes([f(0), f(1), f(2), f(3)])
+        let mut out = [0.0; LANES];
+        for (i, v) in out.iter_mut().enumerate() {
+            *v = f(i);
+        }
+        Lanes(out)
     }
 
     #[inline(always)]
     fn map2(self, other: Lanes, f: impl Fn(f64, f64) -> f64) -> Lanes {
-        let (a, b) = (self.0, other.0);
-        Lanes([f(a[0], b[0]), f(a[1], b[1]), f(a[2], b[2]), f(a[3], b[3])])
+        Lanes::of(|i| f(self.0[i], other.0[i]))
     }
 
     #[inline(always)]
-    fn bits(self, f: impl Fn(u64) -> u64) -> [u64; 4] {
-        let a = self.0;
-        [f(a[0].to_bits()), f(a[1].to_bits()), f(a[2].to_bits()), f(a[3].to_bits())]
+    fn bits(self, f: impl Fn(u64) -> u64) -> [u64; LANES] {
+        let mut out = [0u64; LANES];
+        for (i, v) in out.iter_mut().enumerate() {
+            *v = f(self.0[i].to_bits());
+        }
+        out
     }
 
     #[inline(always)]
-    fn from_bits(bits: [u64; 4]) -> Lanes {
+    fn from_bits(bits: [u64; LANES]) -> Lanes {
         Lanes::of(|i| f64::from_bits(bits[i]))
     }
 
     #[inline(always)]
-    fn xor(self, bits: [u64; 4]) -> Lanes {
+    fn xor(self, bits: [u64; LANES]) -> Lanes {
         Lanes::of(|i| f64::from_bits(self.0[i].to_bits() ^ bits[i]))
     }
 }
@@ -94,11 +105,11 @@ impl Neg for Lanes {
 impl Lane for Lanes {
     #[inline(always)]
     fn splat(v: f64) -> Self {
-        Lanes([v; 4])
+        Lanes([v; LANES])
     }
 }
 
-/// Sine and cosine of four angles (rad), to within 2 ulp for |x| < 10⁶.
+/// Sine and cosine of `LANES` angles (rad), to within 2 ulp for |x| < 10⁶.
 ///
 /// x = y·π/2 + r with y = round(2x/π) (by adding 1.5·2⁵², whose low mantissa bits
 /// then hold y mod 4) and |r| ≤ π/4 (three-part Cody–Waite); the Cephes minimax
@@ -236,12 +247,10 @@ impl PointStep {
     fn apply(&self, v: &mut [Lanes; 3], q: Lanes, (s, c): (Lanes, Lanes)) {
         let splat = Lanes::splat;
         match self.motion {
-            Motion::RotateCoordinate { k, .. } => {
-                let (i, j) = other_axes(k);
-                let (a, b) = (v[i], v[j]);
-                v[i] = c * a - s * b;
-                v[j] = s * a + c * b;
-            }
+            // constant indices in each arm, so that v stays in registers
+            Motion::RotateCoordinate { k: 0, .. } => rotate::<1, 2>(v, s, c),
+            Motion::RotateCoordinate { k: 1, .. } => rotate::<2, 0>(v, s, c),
+            Motion::RotateCoordinate { .. } => rotate::<0, 1>(v, s, c),
             Motion::RotateAxis { axis } => {
                 let a = [splat(axis[0]), splat(axis[1]), splat(axis[2])];
                 let dot = a[0] * v[0] + a[1] * v[1] + a[2] * v[2];
@@ -251,7 +260,9 @@ impl PointStep {
                     v[m] = v[m] * c + cross[m] * s + a[m] * k;
                 }
             }
-            Motion::TranslateCoordinate { k, sign } => v[k] = v[k] + splat(sign) * q,
+            Motion::TranslateCoordinate { k: 0, sign } => v[0] = v[0] + splat(sign) * q,
+            Motion::TranslateCoordinate { k: 1, sign } => v[1] = v[1] + splat(sign) * q,
+            Motion::TranslateCoordinate { sign, .. } => v[2] = v[2] + splat(sign) * q,
             Motion::TranslateAxis { axis } => {
                 for m in 0..3 {
                     v[m] = v[m] + splat(axis[m]) * q;
@@ -264,15 +275,29 @@ impl PointStep {
                 v[m] = splat(r[m][0]) * w[0] + splat(r[m][1]) * w[1] + splat(r[m][2]) * w[2];
             }
         }
-        for (m, &t) in self.translation.iter().enumerate() {
-            if t != 0.0 {
-                v[m] = v[m] + splat(t);
-            }
+        let t = self.translation;
+        if t[0] != 0.0 {
+            v[0] = v[0] + splat(t[0]);
+        }
+        if t[1] != 0.0 {
+            v[1] = v[1] + splat(t[1]);
+        }
+        if t[2] != 0.0 {
+            v[2] = v[2] + splat(t[2]);
         }
     }
 }
 
-/// Both arms' chains (rail included), compiled for four configurations at a time.
+/// v ← Rot_k(θ) v about the coordinate axis k whose other two axes are (I, J) in
+/// cyclic order, given sin θ and cos θ.
+#[inline(always)]
+fn rotate<const I: usize, const J: usize>(v: &mut [Lanes; 3], s: Lanes, c: Lanes) {
+    let (a, b) = (v[I], v[J]);
+    v[I] = c * a - s * b;
+    v[J] = s * a + c * b;
+}
+
+/// Both arms' chains (rail included), compiled for `LANES` configurations at a time.
 #[derive(Clone, Debug)]
 pub struct HeadBatch {
     /// Each arm's movable joints, root to tip.
@@ -309,7 +334,7 @@ impl HeadBatch {
         self.ndofs
     }
 
-    /// Both head centres (root frame, m) of four configurations: `q[d]` holds column
+    /// Both head centres (root frame, m) of `LANES` configurations: `q[d]` holds column
     /// d of each. Returns `[arm][axis]`, left first.
     #[inline(always)]
     pub fn heads(&self, q: &[Lanes]) -> [[Lanes; 3]; 2] {
@@ -362,7 +387,7 @@ mod tests {
     use crate::robot::RobotNames;
     use std::path::Path;
 
-    /// Both heads of one group of four, as a kernel.
+    /// Both heads of one group, as a kernel.
     struct Heads<'a>(&'a HeadBatch, &'a [Lanes]);
 
     impl Kernel for Heads<'_> {
@@ -380,29 +405,30 @@ mod tests {
         for _ in 0..20_000 {
             let x = Lanes(std::array::from_fn(|_| (rng.next_f64() - 0.5) * 200.0));
             let (s, c) = sin_cos(x);
-            for i in 0..4 {
+            for i in 0..LANES {
                 worst = worst.max((s.0[i] - x.0[i].sin()).abs()).max((c.0[i] - x.0[i].cos()).abs());
             }
         }
         assert!(worst < 4e-16, "largest difference {worst:e}");
         // exact quadrant points
-        let (s, c) =
-            sin_cos(Lanes([0.0, std::f64::consts::FRAC_PI_2, std::f64::consts::PI, -std::f64::consts::FRAC_PI_2]));
+        let quarter = [0.0, std::f64::consts::FRAC_PI_2, std::f64::consts::PI, -std::f64::consts::FRAC_PI_2];
+        let (s, c) = sin_cos(Lanes(std::array::from_fn(|i| quarter[i % 4])));
         let expected_s = [0.0, 1.0, 0.0, -1.0];
         let expected_c = [1.0, 0.0, -1.0, 0.0];
-        for i in 0..4 {
-            assert!((s.0[i] - expected_s[i]).abs() < 1e-15 && (c.0[i] - expected_c[i]).abs() < 1e-15, "lane {i}");
+        for i in 0..LANES {
+            let (es, ec) = (expected_s[i % 4], expected_c[i % 4]);
+            assert!((s.0[i] - es).abs() < 1e-15 && (c.0[i] - ec).abs() < 1e-15, "lane {i}");
         }
     }
 
     #[test]
-    fn four_lane_heads_equal_head_poses_at_random_configurations() {
+    fn batched_heads_equal_head_poses_at_random_configurations() {
         for urdf in ["urdf/dacr.urdf", "tests/fixtures/urdf/three_pitch_links.urdf"] {
             let robot = Robot::load(Path::new(urdf), &RobotNames::default()).unwrap();
             let batch = HeadBatch::new(&robot);
             let mut rng = Xoshiro256PlusPlus::from_seed(11);
             for _ in 0..500 {
-                let configs: [Vec<f64>; 4] =
+                let configs: [Vec<f64>; LANES] =
                     std::array::from_fn(|_| (0..robot.ndofs()).map(|_| (rng.next_f64() - 0.5) * 8.0).collect());
                 let q: Vec<Lanes> = (0..robot.ndofs()).map(|d| Lanes(std::array::from_fn(|l| configs[l][d]))).collect();
                 let heads = vectorised(Heads(&batch, &q));

@@ -26,7 +26,7 @@
 
 use rayon::prelude::*;
 
-use crate::batch_fk::{HeadBatch, Kernel, Lanes, vectorised};
+use crate::batch_fk::{HeadBatch, Kernel, LANES, Lanes, vectorised};
 use crate::error::{RobotError, ScenarioError};
 use crate::model::{BUILT_IN_URDF, BUILT_IN_URDF_NAME};
 use crate::random::Xoshiro256PlusPlus;
@@ -620,19 +620,19 @@ impl<'a> Sampler<'a> {
         let mut rng = Xoshiro256PlusPlus::for_chunk(seed, self.stream, chunk);
         let start = chunk * CHUNK;
         let count = CHUNK.min(total - start);
-        let mut q = vec![Lanes([0.0; 4]); self.ranges.len()];
-        for group in 0..count.div_ceil(4) {
-            // column by column, four lanes each
+        let mut q = vec![Lanes([0.0; LANES]); self.ranges.len()];
+        for group in 0..count.div_ceil(LANES as u64) {
+            // column by column, all lanes of each
             for (d, &(lo, width)) in self.ranges.iter().enumerate() {
-                let mut u = [0.0; 4];
+                let mut u = [0.0; LANES];
                 for value in &mut u {
                     *value = lo + rng.next_f64() * width;
                 }
                 q[d] = Lanes(u);
             }
             let heads = self.batch.heads(&q);
-            for lane in 0..4 {
-                let index = start + group * 4 + lane as u64;
+            for lane in 0..LANES {
+                let index = start + group * LANES as u64 + lane as u64;
                 if index >= start + count {
                     break;
                 }

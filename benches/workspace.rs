@@ -39,10 +39,16 @@ fn configurations(robot: &Robot, seed: u64) -> Vec<Vec<Lanes>> {
         .collect()
 }
 
-/// Both heads of every configuration of a block, summed so that none is optimised away.
+/// Passes over a block a thread makes per measured iteration (so that waking the
+/// threads is a small part of it).
+const PASSES: usize = 32;
+
+/// Both heads of every configuration of a block, `passes` times, summed so that none
+/// is optimised away.
 struct Block<'a> {
     batch: &'a HeadBatch,
     groups: &'a [Vec<Lanes>],
+    passes: usize,
 }
 
 impl Kernel for Block<'_> {
@@ -50,9 +56,11 @@ impl Kernel for Block<'_> {
     #[inline(always)]
     fn run(self) -> f64 {
         let mut sum = Lanes([0.0; LANES]);
-        for q in self.groups {
-            let [l, r] = self.batch.heads(q);
-            sum = sum + l[0] + l[1] + l[2] + r[0] + r[1] + r[2];
+        for _ in 0..self.passes {
+            for q in self.groups {
+                let [l, r] = self.batch.heads(q);
+                sum = sum + l[0] + l[1] + l[2] + r[0] + r[1] + r[2];
+            }
         }
         sum.0.iter().sum()
     }
@@ -62,18 +70,22 @@ fn forward_kinematics(c: &mut Criterion) {
     let robot = robot();
     let batch = HeadBatch::new(&robot);
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let blocks: Vec<Vec<Vec<Lanes>>> = (0..cores as u64 * 16).map(|s| configurations(&robot, s)).collect();
+    let blocks: Vec<Vec<Vec<Lanes>>> = (0..cores as u64).map(|s| configurations(&robot, s)).collect();
     let mut group = c.benchmark_group("forward kinematics of both heads");
-    group.throughput(Throughput::Elements(BLOCK as u64));
+    group.throughput(Throughput::Elements((BLOCK * PASSES) as u64));
     group.bench_function("1 thread, per configuration", |b| {
-        b.iter(|| vectorised(Block { batch: &batch, groups: black_box(&blocks[0]) }))
+        b.iter(|| vectorised(Block { batch: &batch, groups: black_box(&blocks[0]), passes: PASSES }))
     });
-    group.throughput(Throughput::Elements((BLOCK * blocks.len()) as u64));
+    group.throughput(Throughput::Elements((BLOCK * PASSES * blocks.len()) as u64));
     let pool = rayon::ThreadPoolBuilder::new().num_threads(cores).build().unwrap();
     group.bench_function(format!("{cores} threads, per configuration"), |b| {
         b.iter(|| {
             pool.install(|| {
-                blocks.par_iter().map(|blk| vectorised(Block { batch: &batch, groups: black_box(blk) })).sum::<f64>()
+                blocks
+                    .par_iter()
+                    .with_max_len(1)
+                    .map(|blk| vectorised(Block { batch: &batch, groups: black_box(blk), passes: PASSES }))
+                    .sum::<f64>()
             })
         })
     });

@@ -58,16 +58,6 @@ impl Lanes {
         }
         out
     }
-
-    #[inline(always)]
-    fn from_bits(bits: [u64; LANES]) -> Lanes {
-        Lanes::of(|i| f64::from_bits(bits[i]))
-    }
-
-    #[inline(always)]
-    fn xor(self, bits: [u64; LANES]) -> Lanes {
-        Lanes::of(|i| f64::from_bits(self.0[i].to_bits() ^ bits[i]))
-    }
 }
 
 impl Add for Lanes {
@@ -113,7 +103,8 @@ impl Lane for Lanes {
 ///
 /// x = y·π/2 + r with y = round(2x/π) (by adding 1.5·2⁵², whose low mantissa bits
 /// then hold y mod 4) and |r| ≤ π/4 (three-part Cody–Waite); the Cephes minimax
-/// polynomials give sin r and cos r; the quadrant y mod 4 swaps them and sets signs.
+/// polynomials give sin r and cos r; the quadrant y mod 4 swaps them (by bit masks, so
+/// exactly) and sets their signs.
 #[inline(always)]
 #[allow(clippy::excessive_precision)] // the Cephes constants as published
 pub fn sin_cos(x: Lanes) -> (Lanes, Lanes) {
@@ -151,15 +142,15 @@ pub fn sin_cos(x: Lanes) -> (Lanes, Lanes) {
     };
     let s = r + r * r2 * horner(&SIN);
     let c = splat(1.0) - splat(0.5) * r2 + r2 * r2 * horner(&COS);
-    // odd quadrants swap sine and cosine: t = 1.0 there, 0.0 elsewhere
-    let t = Lanes::from_bits(shifted.bits(|q| ((q & 1) << 51) | 0x3FF0_0000_0000_0000));
-    let t = (t - splat(1.0)) * splat(2.0);
-    let sin = s + t * (c - s);
-    let cos = c + t * (s - c);
-    // quadrants 2, 3 negate the sine; 1, 2 the cosine
+    // odd quadrants swap sine and cosine (a mask of ones there); quadrants 2, 3 negate
+    // the sine, 1, 2 the cosine
+    let swap = shifted.bits(|q| 0u64.wrapping_sub(q & 1));
+    let (sb, cb) = (s.bits(|b| b), c.bits(|b| b));
     let sin_sign = shifted.bits(|q| (q & 2) << 62);
     let cos_sign = shifted.bits(|q| (q.wrapping_add(1) & 2) << 62);
-    (sin.xor(sin_sign), cos.xor(cos_sign))
+    let sin = Lanes::of(|i| f64::from_bits(((sb[i] & !swap[i]) | (cb[i] & swap[i])) ^ sin_sign[i]));
+    let cos = Lanes::of(|i| f64::from_bits(((cb[i] & !swap[i]) | (sb[i] & swap[i])) ^ cos_sign[i]));
+    (sin, cos)
 }
 
 /// A block of work that [`vectorised`] compiles twice: for AVX2 and as baseline code.
@@ -230,6 +221,11 @@ impl PointStep {
             rotation: step.origin_rotates.then(|| std::array::from_fn(|i| [m[(i, 0)], m[(i, 1)], m[(i, 2)]])),
             translation: [t.x, t.y, t.z],
         }
+    }
+
+    #[inline(always)]
+    fn revolute(&self) -> bool {
+        matches!(self.motion, Motion::RotateCoordinate { .. } | Motion::RotateAxis { .. })
     }
 
     /// The angle a revolute step turns by at coordinate `q`, if it is revolute.
@@ -366,13 +362,13 @@ impl HeadBatch {
         let mut n = self.revolute[arm];
         for step in self.arms[arm].iter().rev() {
             let q = q[step.dof];
-            let sc = match (step.angle(q), trig) {
-                (Some(_), Some(t)) => {
+            let sc = match trig {
+                Some(t) if step.revolute() => {
                     n -= 1;
                     t[n]
                 }
-                (Some(angle), None) => sin_cos(angle),
-                (None, _) => (Lanes::splat(0.0), Lanes::splat(1.0)),
+                None if step.revolute() => sin_cos(step.angle(q).expect("a revolute step")),
+                _ => (Lanes::splat(0.0), Lanes::splat(1.0)),
             };
             step.apply(&mut v, q, sc);
         }

@@ -21,6 +21,10 @@ enum Command {
     Sweep(commands::sweep::SweepArgs),
     /// Both heads' positions, their relative pose, the relative Jacobian J_R and its singular values at one configuration.
     Kinematics(commands::kinematics::KinematicsArgs),
+    /// The associated workspace of a scenario's robot: volumes in modes 1 and 2, and the sections it covers.
+    Workspace(commands::workspace::WorkspaceArgs),
+    /// The cutting cycle for a laneway section (the paper's Fig. 10), written as a scenario.
+    Plan(commands::plan::PlanArgs),
 }
 
 fn main() -> ExitCode {
@@ -30,6 +34,8 @@ fn main() -> ExitCode {
         Command::Scenario(args) => commands::scenario::run(&args),
         Command::Sweep(args) => commands::sweep::run(&args),
         Command::Kinematics(args) => commands::kinematics::run(&args),
+        Command::Workspace(args) => commands::workspace::run(&args),
+        Command::Plan(args) => commands::plan::run(&args),
     })
     .unwrap_or_else(|message| Err(anyhow::anyhow!("internal error: {message}")));
     match outcome {

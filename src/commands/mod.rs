@@ -9,5 +9,7 @@ macro_rules! say {
 }
 
 pub mod kinematics;
+pub mod plan;
 pub mod scenario;
 pub mod sweep;
+pub mod workspace;

@@ -97,25 +97,7 @@ impl Model {
         };
 
         // the robot, with the scenario's limits
-        let names = RobotNames {
-            rail: s.robot.rail.clone(),
-            left_tip: s.robot.left_tip.clone(),
-            right_tip: s.robot.right_tip.clone(),
-        };
-        let robot_error = |source| ScenarioError::Robot { file: file.clone(), source: Box::new(source) };
-        let (urdf_text, urdf_path) = match &s.robot.urdf {
-            Some(path) => (
-                std::fs::read_to_string(path)
-                    .map_err(|source| robot_error(crate::error::RobotError::Io { file: path.clone(), source }))?,
-                path.clone(),
-            ),
-            None => (BUILT_IN_URDF.to_string(), PathBuf::from(BUILT_IN_URDF_NAME)),
-        };
-        let robot = Robot::from_urdf_str(&urdf_text, &urdf_path, &names).map_err(robot_error)?;
-        let overrides: Vec<(String, Option<f64>, Option<f64>)> =
-            s.robot.joint_limits.iter().map(|(name, r)| (name.clone(), r.lower, r.upper)).collect();
-        let robot =
-            robot.with_position_limits(&overrides).map_err(|e| invalid("robot.joint_limits", format!("{e}")))?;
+        let (robot, urdf_text) = load_robot(source)?;
         let arm_dofs: Vec<usize> =
             robot.dofs.iter().enumerate().filter(|(_, d)| d.arm.is_some()).map(|(i, _)| i).collect();
         let arm_names = || arm_dofs.iter().map(|&d| robot.dofs[d].name.as_str()).collect::<Vec<_>>().join(",");
@@ -427,6 +409,33 @@ impl Model {
     pub fn duration(&self) -> f64 {
         self.control_steps as f64 * self.control_period
     }
+}
+
+/// A scenario's robot, with its limit overrides applied, and the URDF text it was read
+/// from. Only the robot is checked here (`Model::build` checks the rest), so that a
+/// workspace study may narrow a joint range that the scenario's own path would leave.
+pub fn load_robot(source: &ScenarioFile) -> Result<(Robot, String), ScenarioError> {
+    let (file, spec) = (&source.file, &source.scenario.robot);
+    let names =
+        RobotNames { rail: spec.rail.clone(), left_tip: spec.left_tip.clone(), right_tip: spec.right_tip.clone() };
+    let robot_error = |source| ScenarioError::Robot { file: file.clone(), source: Box::new(source) };
+    let (urdf_text, urdf_path) = match &spec.urdf {
+        Some(path) => (
+            std::fs::read_to_string(path)
+                .map_err(|source| robot_error(crate::error::RobotError::Io { file: path.clone(), source }))?,
+            path.clone(),
+        ),
+        None => (BUILT_IN_URDF.to_string(), PathBuf::from(BUILT_IN_URDF_NAME)),
+    };
+    let robot = Robot::from_urdf_str(&urdf_text, &urdf_path, &names).map_err(robot_error)?;
+    let overrides: Vec<(String, Option<f64>, Option<f64>)> =
+        spec.joint_limits.iter().map(|(name, r)| (name.clone(), r.lower, r.upper)).collect();
+    let robot = robot.with_position_limits(&overrides).map_err(|e| ScenarioError::Invalid {
+        file: file.clone(),
+        field: "robot.joint_limits".into(),
+        problem: e.to_string(),
+    })?;
+    Ok((robot, urdf_text))
 }
 
 /// The first control instant at which the plan leaves a joint's range (Cartesian paths

@@ -27,11 +27,10 @@
 use rayon::prelude::*;
 
 use crate::batch_fk::{HeadBatch, Kernel, LANES, Lanes, vectorised};
-use crate::error::{RobotError, ScenarioError};
-use crate::model::{BUILT_IN_URDF, BUILT_IN_URDF_NAME};
+use crate::error::ScenarioError;
 use crate::random::Xoshiro256PlusPlus;
 use crate::reach::{RailFrame, Reach, ReachError, intersection, swept, union};
-use crate::robot::{Arm, JointKind, Robot, RobotNames};
+use crate::robot::{Arm, JointKind, Robot};
 use crate::scenario::ScenarioFile;
 
 /// Configurations per chunk of the Monte Carlo stream.
@@ -275,26 +274,9 @@ impl Workspace {
     }
 }
 
-/// The robot a scenario describes: its URDF with `robot.joint_limits` applied, as
-/// `Model::build` makes it. Only the robot is read: the scenario's path and start need
-/// not fit the ranges, so that a joint range narrowed for a workspace study is still
-/// a robot to study.
+/// A scenario's robot with its limit overrides (see `model::load_robot`).
 pub fn scenario_robot(source: &ScenarioFile) -> Result<Robot, ScenarioError> {
-    let (file, spec) = (&source.file, &source.scenario.robot);
-    let names =
-        RobotNames { rail: spec.rail.clone(), left_tip: spec.left_tip.clone(), right_tip: spec.right_tip.clone() };
-    let robot_error = |e: RobotError| ScenarioError::Robot { file: file.clone(), source: Box::new(e) };
-    let robot = match &spec.urdf {
-        Some(path) => Robot::load(path, &names),
-        None => Robot::from_urdf_str(BUILT_IN_URDF, std::path::Path::new(BUILT_IN_URDF_NAME), &names),
-    }
-    .map_err(robot_error)?;
-    let overrides: Vec<_> = spec.joint_limits.iter().map(|(name, r)| (name.clone(), r.lower, r.upper)).collect();
-    robot.with_position_limits(&overrides).map_err(|e| ScenarioError::Invalid {
-        file: file.clone(),
-        field: "robot.joint_limits".into(),
-        problem: e.to_string(),
-    })
+    crate::model::load_robot(source).map(|(robot, _)| robot)
 }
 
 /// Checks the request and the joint ranges it will sample.

@@ -62,6 +62,12 @@ fn the_planned_cycle_runs_to_completion_in_the_co_simulation() {
     assert_eq!(summary.mode, "mode2");
     // the controller tracks the planned relative pose to the paper's accuracy (0.01837 m)
     assert!(summary.max_relative_error_after_step_100_m.unwrap() < 0.05, "{summary:?}");
+    // and the run has no collision and no proximity event, arm-arm or arm-wall, in the
+    // laneway the plan writes
+    assert!(model.laneway.is_some());
+    assert_eq!(summary.collision_count, 0, "{:?}", run.monitor.events);
+    assert_eq!(summary.proximity_count, 0, "{:?}", run.monitor.events);
+    assert!(summary.min_arm_arm_distance_m.unwrap() > model.clearance.arm_arm);
 }
 
 #[test]

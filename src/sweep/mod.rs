@@ -105,9 +105,10 @@ pub fn program_hash() -> String {
     .clone()
 }
 
-/// The run's seed: SplitMix64 of the master seed and the run index.
+/// The run's seed: the first number of the portable generator for (master seed, the
+/// run-seed stream, the run index), so it depends on nothing else.
 pub fn run_seed(master: u64, index: usize) -> u64 {
-    crate::sweep::plan::splitmix64(master ^ crate::sweep::plan::splitmix64(index as u64 + 1))
+    crate::random::Xoshiro256PlusPlus::for_chunk(master, 0, index as u64).next_u64()
 }
 
 /// The files of a sweep folder.

@@ -13,19 +13,18 @@
 //!   redrawn until it falls within its bounds) from a generator seeded by the sweep's
 //!   `seed` alone.
 //!
-//! The generator is SplitMix64 feeding xoshiro256++, with numbers made from its bits
-//! here (not by a library's distribution code), so a seed gives the same draws on any
-//! platform and with any library version; the draws are written into the manifest, so
-//! running them never depends on the generator.
+//! The generator is `crate::random`'s SplitMix64-seeded xoshiro256++, with numbers made
+//! from its bits there (not by a library's distribution code), so a seed gives the same
+//! draws on any platform and with any library version; the draws are written into the
+//! manifest, so running them never depends on the generator.
 
 use std::path::{Path, PathBuf};
 
-use rand::rngs::Xoshiro256PlusPlus;
-use rand::{Rng, SeedableRng};
 use serde::{Deserialize, Serialize};
 
 use super::{ManifestEntry, PlanInfo, SweepDir, SweepError, content_hash, program_hash, run_seed};
 use crate::model::BUILT_IN_URDF;
+use crate::random::Xoshiro256PlusPlus;
 use crate::scenario::Scenario;
 
 /// A sweep file.
@@ -66,31 +65,21 @@ pub enum Draw {
     Normal { path: String, mean: f64, std: f64, low: f64, high: f64 },
 }
 
-/// SplitMix64: the seed expander of xoshiro (Vigna).
-pub fn splitmix64(x: u64) -> u64 {
-    let mut z = x.wrapping_add(0x9e37_79b9_7f4a_7c15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-    z ^ (z >> 31)
-}
-
-/// The portable generator: xoshiro256++ with its state from SplitMix64 of the seed.
+/// The sweep's random draws: the portable generator of `crate::random`, on its own
+/// stream of the master seed.
 pub struct Draws(Xoshiro256PlusPlus);
+
+/// The stream of the master seed the draws come from (run seeds use another).
+const DRAW_STREAM: u64 = 1;
 
 impl Draws {
     pub fn new(seed: u64) -> Draws {
-        let mut bytes = [0u8; 32];
-        let mut s = seed;
-        for chunk in bytes.chunks_mut(8) {
-            s = splitmix64(s);
-            chunk.copy_from_slice(&s.to_le_bytes());
-        }
-        Draws(Xoshiro256PlusPlus::from_seed(bytes))
+        Draws(Xoshiro256PlusPlus::for_chunk(seed, DRAW_STREAM, 0))
     }
 
     /// A number in [0, 1) from the top 53 bits.
     pub fn unit(&mut self) -> f64 {
-        (self.0.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+        self.0.next_f64()
     }
 
     /// A standard normal number (Box–Muller).
@@ -374,21 +363,6 @@ pub fn plan(file: &Path, dir: &Path) -> Result<Planned, SweepError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn splitmix64_matches_the_reference_implementation() {
-        // the reference splitmix64.c's first outputs for this state, as published with
-        // the rand_xoshiro crate's tests
-        let mut s: u64 = 1477776061723855037;
-        let mut next = || {
-            let out = splitmix64(s);
-            s = s.wrapping_add(0x9e37_79b9_7f4a_7c15);
-            out
-        };
-        assert_eq!(next(), 1985237415132408290);
-        assert_eq!(next(), 2979275885539914483);
-        assert_eq!(next(), 13511426838097143398);
-    }
 
     #[test]
     fn unit_draws_lie_in_zero_one_and_depend_only_on_the_seed() {

@@ -109,3 +109,16 @@ fn a_broken_urdf_is_reported_with_its_file_and_no_panic() {
     assert!(message.contains("tests/fixtures/urdf/inverted_limit.urdf:24"), "{message}");
     assert!(!message.contains("panicked"), "{message}");
 }
+
+#[test]
+fn without_urdf_the_built_in_robot_is_used_from_any_folder() {
+    let q = "0.5,-0.4,0.3,4.5,0.6,0.2,4.2";
+    let named = dacr(&["kinematics", "--q", q, "--json", "--urdf", "urdf/dacr.urdf"]);
+    let elsewhere = std::process::Command::new(env!("CARGO_BIN_EXE_dacr"))
+        .args(["kinematics", "--q", q, "--json"])
+        .current_dir(std::env::temp_dir())
+        .output()
+        .unwrap();
+    assert!(elsewhere.status.success(), "{}", stderr(&elsewhere));
+    assert_eq!(elsewhere.stdout, named.stdout);
+}

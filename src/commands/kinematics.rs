@@ -1,9 +1,10 @@
 //! `dacr kinematics --q ...`: the kinematic model at one configuration.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use anyhow::{Context, Result, bail};
+use dacr::model::{BUILT_IN_URDF, BUILT_IN_URDF_NAME};
 use dacr::{Kinematics, Robot, RobotNames, damped_pseudo_inverse};
 
 #[derive(clap::Args)]
@@ -11,9 +12,9 @@ pub struct KinematicsArgs {
     /// Joint values in column order, comma-separated: s,q2,q3,a3,q5,q6,a6 for urdf/dacr.urdf (m, rad).
     #[arg(long, value_name = "VALUES", allow_hyphen_values = true)]
     q: String,
-    /// The robot's URDF.
-    #[arg(long, default_value = "urdf/dacr.urdf")]
-    urdf: PathBuf,
+    /// The robot's URDF [default: the built-in copy of urdf/dacr.urdf, as for scenarios].
+    #[arg(long)]
+    urdf: Option<PathBuf>,
     /// The rail joint.
     #[arg(long, default_value = "rail")]
     rail: String,
@@ -45,7 +46,10 @@ struct KinematicsReport {
 pub fn run(args: &KinematicsArgs) -> Result<ExitCode> {
     let names =
         RobotNames { rail: args.rail.clone(), left_tip: args.left_tip.clone(), right_tip: args.right_tip.clone() };
-    let robot = Robot::load(&args.urdf, &names)?;
+    let robot = match &args.urdf {
+        Some(path) => Robot::load(path, &names)?,
+        None => Robot::from_urdf_str(BUILT_IN_URDF, Path::new(BUILT_IN_URDF_NAME), &names)?,
+    };
     let q = parse_joint_values(&args.q, &robot)?;
     if !args.ignore_limits
         && let Err(e) = robot.check_limits(&q)

@@ -77,6 +77,24 @@ fn cycle_rail_travel(source: &ScenarioFile, robot: &dacr::Robot) -> Result<f64> 
     Ok((s.rail_speed * duration).min(room).max(0.0))
 }
 
+/// A `--rail-travel` the rail can make from where the scenario starts it (a negative
+/// one is left to the workspace's own check).
+fn check_rail_travel(travel: f64, source: &ScenarioFile, robot: &dacr::Robot) -> Result<f64> {
+    let rail = &robot.dofs[robot.rail];
+    let start = source.scenario.initial.rail;
+    let room = rail.limits.upper - start;
+    if travel > room + 1e-12 {
+        bail!(
+            "--rail-travel {travel} m: the rail `{}` ({} … {} m) can travel at most {room} m from initial.rail = {start} m; give at most that, or widen robot.joint_limits.{}",
+            rail.name,
+            rail.limits.lower,
+            rail.limits.upper,
+            rail.name
+        );
+    }
+    Ok(travel)
+}
+
 pub fn run(args: &WorkspaceArgs) -> Result<ExitCode> {
     let start = Instant::now();
     let file = super::scenario::find_scenario(&args.file);
@@ -86,7 +104,7 @@ pub fn run(args: &WorkspaceArgs) -> Result<ExitCode> {
         bail!("--arch-ratio {}: give a rise over width in (0, 0.5] (0.5: semicircular)", args.arch_ratio);
     }
     let rail_travel = match args.rail_travel {
-        Some(t) => t,
+        Some(t) => check_rail_travel(t, &source, &robot)?,
         None => cycle_rail_travel(&source, &robot)?,
     };
     let threads = args.threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));

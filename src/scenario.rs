@@ -402,7 +402,7 @@ pub fn parse_value(text: &str) -> Result<serde_json::Value, String> {
     let parsed: Result<ron::Value, _> = options.from_str(text);
     let value = match parsed {
         Ok(ron::Value::Unit) | Err(_) if is_word(text) => return Ok(serde_json::Value::String(text.to_string())),
-        Ok(value) => value,
+        Ok(value) => unit_as_empty_struct(value),
         Err(e) => return Err(format!("`{text}` is not a RON value: {}", e.code)),
     };
     let json = serde_json::to_value(&value).map_err(|_| format!("`{text}` holds a number that is not finite"))?;
@@ -445,6 +445,18 @@ fn is_word(text: &str) -> bool {
     !text.is_empty()
         && text.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
         && !text.starts_with(|c: char| c.is_ascii_digit())
+}
+
+/// `()` in a value is a struct with every field at its default, as it is in a scenario
+/// file (RON reads it as the unit value, which would become JSON's null).
+fn unit_as_empty_struct(value: ron::Value) -> ron::Value {
+    match value {
+        ron::Value::Unit => ron::Value::Map(ron::Map::new()),
+        ron::Value::Seq(items) => ron::Value::Seq(items.into_iter().map(unit_as_empty_struct).collect()),
+        ron::Value::Map(map) => ron::Value::Map(map.into_iter().map(|(k, v)| (k, unit_as_empty_struct(v))).collect()),
+        ron::Value::Option(Some(inner)) => ron::Value::Option(Some(Box::new(unit_as_empty_struct(*inner)))),
+        other => other,
+    }
 }
 
 fn contains_null_from_number(value: &ron::Value) -> bool {
@@ -568,6 +580,14 @@ mod tests {
         let laneway = s.laneway.unwrap();
         assert_eq!((laneway.width, laneway.face), (12.0, Some(7.5)));
         assert_eq!(laneway.wall_height, LanewaySpec::default().wall_height);
+    }
+
+    #[test]
+    fn an_empty_struct_in_an_override_is_every_field_at_its_default_as_in_a_file() {
+        let s = Scenario::default().with_overrides(&["robot.joint_limits={\"right_yaw\": ()}".into()]).unwrap();
+        assert_eq!(s.robot.joint_limits["right_yaw"], RangeSpec { lower: None, upper: None });
+        let s = Scenario::default().with_overrides(&["laneway=()".into()]).unwrap();
+        assert_eq!(s.laneway, Some(LanewaySpec::default()));
     }
 
     #[test]

@@ -231,7 +231,7 @@ impl Model {
                 let mut paths = Vec::new();
                 for (arm, curve) in Arm::BOTH.iter().zip([left, right]) {
                     let field = format!("trajectory.{}", arm.name());
-                    check_curve(curve).map_err(|p| invalid(&field, p))?;
+                    check_curve(curve, control_period).map_err(|p| invalid(&field, p))?;
                     let geometry = ArmGeometry::of(&robot, *arm).map_err(|e| invalid(&field, e.to_string()))?;
                     let yaw = &robot.dofs[geometry.dofs[0]].limits;
                     let yaw_near = if yaw.lower.is_finite() && yaw.upper.is_finite() {
@@ -290,6 +290,19 @@ impl Model {
                     "{duration} s at a {physics_step} s physics step is more than {MAX_PHYSICS_STEPS} physics steps"
                 ),
             ));
+        }
+        if s.mode == Mode::Mode2 {
+            let end = rail_start + rail_speed * duration;
+            if end > rail_limits.upper + 1e-9 {
+                let most = ((rail_limits.upper - rail_start) / rail_speed / control_period).floor() * control_period;
+                return Err(invalid(
+                    "duration",
+                    format!(
+                        "the rail feed reaches {end} m (initial.rail + rail_speed × duration), beyond the rail's upper limit {} m at {most} s; shorten the duration to at most {most} s, lower rail_speed or start the rail further back",
+                        rail_limits.upper
+                    ),
+                ));
+            }
         }
         if let Some(point) = first_unreachable(&reference, &robot, control_period, control_steps) {
             return Err(invalid("trajectory", point));
@@ -378,6 +391,12 @@ impl Model {
         }
 
         let name = s.name.clone().unwrap_or_else(|| "scenario".into());
+        if name.is_empty() || name == "." || name == ".." || name.contains(['/', '\\']) {
+            return Err(invalid(
+                "name",
+                format!("{name:?}; the name is the output folder's (out/<name>): give a plain name such as \"mode2\""),
+            ));
+        }
         let output = s.output.clone().unwrap_or_else(|| Path::new("out").join(&name));
         Ok(Model {
             name,
@@ -459,17 +478,30 @@ fn first_unreachable(reference: &Reference, robot: &Robot, period: f64, steps: u
     })
 }
 
-fn check_curve(curve: &Curve) -> Result<(), String> {
+fn check_curve(curve: &Curve, control_period: f64) -> Result<(), String> {
     let positive = |what: &str, v: f64| {
         if v.is_finite() && v > 0.0 { Ok(()) } else { Err(format!("{what} is {v}; it must be positive")) }
+    };
+    // a curve traced faster than the controller samples it would alias: the heads would
+    // be asked to jump between points of it, and a period of whole control steps would
+    // look like standing still
+    let sampled = |period: f64| {
+        positive("period", period)?;
+        if period < 10.0 * control_period {
+            return Err(format!(
+                "period is {period} s; the controller samples the curve every {control_period} s, so give at least 10 control periods ({} s)",
+                10.0 * control_period
+            ));
+        }
+        Ok(())
     };
     match curve {
         Curve::Circle { radius, period, .. } => {
             positive("radius", *radius)?;
-            positive("period", *period)
+            sampled(*period)
         }
         Curve::Rectangle { y, z, period, .. } => {
-            positive("period", *period)?;
+            sampled(*period)?;
             if y.0 >= y.1 || z.0 >= z.1 {
                 return Err(format!("the rectangle's y {y:?} and z {z:?} must each be (low, high)"));
             }

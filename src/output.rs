@@ -26,6 +26,83 @@ fn error<'a>(path: &'a Path, what: &'static str) -> impl FnOnce(std::io::Error) 
     move |source| OutputError { path: path.to_path_buf(), what, source }
 }
 
+/// The file that marks a folder as a dacr output, which the next run may replace.
+pub const MARKER: &str = ".dacr-output";
+
+const MARKER_TEXT: &[u8] = b"a dacr output folder: the next run into it replaces it whole\n";
+
+fn refused(path: &Path, why: &str) -> OutputError {
+    OutputError {
+        path: path.to_path_buf(),
+        what: "refused as an output folder",
+        source: std::io::Error::new(std::io::ErrorKind::AlreadyExists, why.to_string()),
+    }
+}
+
+/// Refuses a target that is not free, an empty folder or an earlier output.
+fn check_replaceable(target: &Path) -> Result<(), OutputError> {
+    let Ok(meta) = std::fs::symlink_metadata(target) else { return Ok(()) };
+    if meta.file_type().is_symlink() {
+        return Err(refused(target, "is a symbolic link; give the folder it points to, or another --out"));
+    }
+    if !meta.is_dir() {
+        return Err(refused(target, "exists and is not a folder (outputs are a folder of files); give another --out"));
+    }
+    if let (Ok(here), Ok(there)) = (std::env::current_dir().and_then(|d| d.canonicalize()), target.canonicalize())
+        && here.starts_with(&there)
+    {
+        return Err(refused(target, "is the current folder or holds it; give a folder of its own, e.g. out/run"));
+    }
+    let mut entries = std::fs::read_dir(target).map_err(error(target, "cannot read the output folder"))?;
+    if target.join(MARKER).is_file() || entries.next().is_none() {
+        return Ok(());
+    }
+    Err(refused(
+        target,
+        "holds files dacr did not write, and an output folder is replaced whole; give another --out, or empty it",
+    ))
+}
+
+/// Clears what a killed run left beside `target`: the previous output moved aside
+/// goes back if the new one never arrived (else it goes), and staging folders of
+/// processes that no longer run go.
+fn recover(parent: &Path, name: &str, target: &Path) -> Result<(), OutputError> {
+    let aside = parent.join(format!(".{name}.old"));
+    if aside.is_dir() {
+        if std::fs::symlink_metadata(target).is_err() {
+            std::fs::rename(&aside, target).map_err(error(&aside, "cannot restore the previous output"))?;
+        } else {
+            std::fs::remove_dir_all(&aside).map_err(error(&aside, "cannot remove a previous output left aside"))?;
+        }
+    }
+    // only this machine's: on a shared file system another machine's run may be alive
+    let prefix = format!(".{name}.partial-{}-", host());
+    let Ok(entries) = std::fs::read_dir(parent) else { return Ok(()) };
+    for entry in entries.flatten() {
+        let file_name = entry.file_name();
+        let Some(pid) = file_name.to_str().and_then(|n| n.strip_prefix(&prefix)) else { continue };
+        if pid.parse::<u32>().is_ok_and(|pid| pid != std::process::id() && !process_runs(pid)) {
+            let _ = std::fs::remove_dir_all(entry.path());
+        }
+    }
+    Ok(())
+}
+
+/// This machine's name, as far as it can be known without a system call.
+fn host() -> String {
+    let name = std::fs::read_to_string("/proc/sys/kernel/hostname")
+        .ok()
+        .or_else(|| std::env::var("HOSTNAME").ok())
+        .unwrap_or_default();
+    let name: String = name.trim().chars().filter(|c| c.is_ascii_alphanumeric() || *c == '-').collect();
+    if name.is_empty() { "host".into() } else { name }
+}
+
+/// Whether a process with this id runs (where that cannot be known: assume it does).
+fn process_runs(pid: u32) -> bool {
+    if cfg!(target_os = "linux") { Path::new("/proc").join(pid.to_string()).exists() } else { true }
+}
+
 /// A folder being filled, to become `target` on `commit`.
 #[derive(Debug)]
 pub struct Staging {
@@ -35,15 +112,31 @@ pub struct Staging {
 
 impl Staging {
     /// Creates the staging folder beside `target` and checks that `expected_bytes` fit.
+    ///
+    /// `target` must be free, an empty folder or an earlier output (it holds
+    /// [`MARKER`]): an output folder is replaced whole, so a file, a device, a link or
+    /// a folder of other files there is refused, as is the current folder or one that
+    /// holds it. What a killed run left beside it is cleared first: a previous output
+    /// moved aside is put back if the new one never arrived, and staging folders of
+    /// processes that no longer run are removed.
     pub fn prepare(target: &Path, expected_bytes: usize) -> Result<Staging, OutputError> {
-        let name = target.file_name().map_or("output".into(), |n| n.to_string_lossy().into_owned());
+        let name = match target.file_name() {
+            Some(n) if !matches!(target.components().next_back(), Some(std::path::Component::ParentDir)) => {
+                n.to_string_lossy().into_owned()
+            }
+            _ => return Err(refused(target, "is not a folder name dacr can replace")),
+        };
         let parent = target.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
         std::fs::create_dir_all(parent).map_err(error(parent, "cannot create the output folder's parent"))?;
-        let staging = parent.join(format!(".{name}.partial-{}", std::process::id()));
+        recover(parent, &name, target)?;
+        check_replaceable(target)?;
+        let staging = parent.join(format!(".{name}.partial-{}-{}", host(), std::process::id()));
         if staging.exists() {
             std::fs::remove_dir_all(&staging).map_err(error(&staging, "cannot clear an old staging folder"))?;
         }
         std::fs::create_dir(&staging).map_err(error(&staging, "cannot create the staging folder"))?;
+        std::fs::write(staging.join(MARKER), MARKER_TEXT)
+            .map_err(error(&staging, "cannot write into the staging folder"))?;
         // the room on the file system, then a probe write into the staging folder
         let probe = staging.join(".write-check");
         let room = fs4::available_space(&staging).and_then(|available| {
@@ -119,6 +212,7 @@ mod tests {
         let root = scratch("commit");
         let target = root.join("run");
         std::fs::create_dir_all(&target).unwrap();
+        std::fs::write(target.join(MARKER), "").unwrap();
         std::fs::write(target.join("stale.csv"), "old").unwrap();
         let staging = Staging::prepare(&target, 1000).unwrap();
         staging.write("summary.json", b"{}").unwrap();
@@ -136,6 +230,7 @@ mod tests {
         let root = scratch("abandon");
         let target = root.join("run");
         std::fs::create_dir_all(&target).unwrap();
+        std::fs::write(target.join(MARKER), "").unwrap();
         std::fs::write(target.join("summary.json"), "previous").unwrap();
         let staging = Staging::prepare(&target, 10).unwrap();
         staging.write("summary.json", b"new").unwrap();
@@ -163,6 +258,58 @@ mod tests {
         std::fs::write(&blocker, "a file, not a folder").unwrap();
         let error = Staging::prepare(&blocker.join("run"), 10).unwrap_err();
         assert!(error.to_string().contains("file"), "{error}");
+        let _ = std::fs::remove_dir_all(&root);
+    }
+
+    #[test]
+    fn a_file_a_link_or_a_folder_of_other_files_is_refused_and_left_as_it_was() {
+        let root = scratch("refused");
+        std::fs::create_dir_all(root.join("theirs")).unwrap();
+        std::fs::write(root.join("theirs/precious.txt"), "keep").unwrap();
+        std::fs::write(root.join("a-file"), "keep").unwrap();
+        std::os::unix::fs::symlink(root.join("theirs"), root.join("a-link")).unwrap();
+        for (name, why) in [("theirs", "files dacr did not write"), ("a-file", "not a folder"), ("a-link", "link")] {
+            let error = Staging::prepare(&root.join(name), 10).unwrap_err();
+            let message = format!("{error}");
+            assert!(message.contains(name) && message.contains(why), "{message}");
+        }
+        assert_eq!(std::fs::read_to_string(root.join("theirs/precious.txt")).unwrap(), "keep");
+        assert_eq!(std::fs::read_to_string(root.join("a-file")).unwrap(), "keep");
+        let names: Vec<_> = std::fs::read_dir(&root).unwrap().map(|e| e.unwrap().file_name()).collect();
+        assert_eq!(names.len(), 3, "no staging folder is left: {names:?}");
+        let _ = std::fs::remove_dir_all(&root);
+    }
+
+    #[test]
+    fn the_current_folder_and_those_holding_it_are_refused() {
+        let here = std::env::current_dir().unwrap();
+        for target in [here.clone(), here.parent().unwrap().to_path_buf()] {
+            let message = Staging::prepare(&target, 10).unwrap_err().to_string();
+            assert!(message.contains("current folder"), "{message}");
+        }
+    }
+
+    #[test]
+    fn what_a_run_killed_in_the_swap_left_is_recovered() {
+        let root = scratch("recover");
+        std::fs::create_dir_all(&root).unwrap();
+        // killed after moving the previous output aside, before the new one came in
+        let aside = root.join(".run.old");
+        std::fs::create_dir_all(&aside).unwrap();
+        std::fs::write(aside.join(MARKER), "").unwrap();
+        std::fs::write(aside.join("summary.json"), "previous").unwrap();
+        // and a staging folder of a process that no longer runs
+        let dead = root.join(format!(".run.partial-{}-{}", host(), u32::MAX));
+        std::fs::create_dir_all(&dead).unwrap();
+        std::fs::write(dead.join("timeseries.csv"), "torn").unwrap();
+        let staging = Staging::prepare(&root.join("run"), 10).unwrap();
+        assert_eq!(std::fs::read_to_string(root.join("run/summary.json")).unwrap(), "previous");
+        assert!(!aside.exists() && !dead.exists());
+        staging.write("summary.json", b"new").unwrap();
+        staging.commit().unwrap();
+        assert_eq!(std::fs::read_to_string(root.join("run/summary.json")).unwrap(), "new");
+        let names: Vec<_> = std::fs::read_dir(&root).unwrap().map(|e| e.unwrap().file_name()).collect();
+        assert_eq!(names, vec![std::ffi::OsString::from("run")]);
         let _ = std::fs::remove_dir_all(&root);
     }
 }

@@ -90,3 +90,26 @@ fn summaries_hold_no_wall_clock_so_two_runs_give_the_same_bytes() {
     let _ = std::fs::remove_dir_all(&a);
     let _ = std::fs::remove_dir_all(&b);
 }
+
+#[test]
+fn an_output_that_is_a_file_or_a_folder_of_other_files_is_refused_before_the_run_and_kept() {
+    let root = scratch("refused-out");
+    std::fs::create_dir_all(root.join("notes")).unwrap();
+    std::fs::write(root.join("notes/precious.txt"), "keep").unwrap();
+    std::fs::write(root.join("a-file"), "keep").unwrap();
+    for (name, why) in [("notes", "files dacr did not write"), ("a-file", "not a folder")] {
+        let out = dacr(&["scenario", "mode2.ron", "--quiet", "--out", root.join(name).to_str().unwrap()]);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{stderr}");
+        assert!(stderr.contains(why) && !stderr.contains("completed"), "{stderr}");
+    }
+    assert_eq!(std::fs::read_to_string(root.join("notes/precious.txt")).unwrap(), "keep");
+    assert_eq!(std::fs::read_to_string(root.join("a-file")).unwrap(), "keep");
+    // an earlier output is replaced as before
+    let previous = root.join("previous");
+    for _ in 0..2 {
+        let out = dacr(&["scenario", "mode2.ron", "--quiet", "--out", previous.to_str().unwrap()]);
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    }
+    let _ = std::fs::remove_dir_all(&root);
+}

@@ -57,6 +57,22 @@ fn a_syntax_error_has_its_line_and_column() {
 }
 
 #[test]
+fn an_empty_name_is_refused_before_it_can_make_out_itself_the_output_folder() {
+    assert_names("empty_name.ron", &["name", "plain name"]);
+}
+
+#[test]
+fn a_rail_feed_past_the_rails_range_is_refused_with_the_longest_duration_that_fits() {
+    // (3 m - 2.5 m) / 0.02 m/s = 25 s
+    assert_names("rail_past_its_range.ron", &["duration", "upper limit 3 m", "at most 25 s"]);
+}
+
+#[test]
+fn a_curve_faster_than_ten_control_periods_is_refused() {
+    assert_names("circle_too_fast.ron", &["trajectory.right", "0.3 s", "at least 10 control periods (1 s)"]);
+}
+
+#[test]
 fn the_binary_reports_each_on_stderr_and_exits_non_zero_without_a_panic() {
     for name in ["unknown_field.ron", "missing_urdf.ron", "negative_duration.ron", "nan_gain.ron", "syntax.ron"] {
         let path = repo_path(&format!("tests/fixtures/scenarios/{name}"));

@@ -197,6 +197,25 @@ impl Staging {
     }
 }
 
+/// Writes one file whole or not at all: into a temporary file beside it, then renamed
+/// over it, so a killed or failed write leaves the previous file or none.
+pub fn write_file(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
+    if path.is_dir() {
+        return Err(refused(path, "is a folder; give a file name"));
+    }
+    let name = path.file_name().map_or("output".into(), |n| n.to_string_lossy().into_owned());
+    let parent = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let temporary = parent.join(format!(".{name}.partial-{}-{}", host(), std::process::id()));
+    let written = std::fs::File::create(&temporary)
+        .and_then(|mut f| f.write_all(bytes))
+        .map_err(error(&temporary, "cannot write"))
+        .and_then(|()| std::fs::rename(&temporary, path).map_err(error(path, "cannot move the new file in")));
+    if written.is_err() {
+        let _ = std::fs::remove_file(&temporary);
+    }
+    written
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -310,6 +329,19 @@ mod tests {
         assert_eq!(std::fs::read_to_string(root.join("run/summary.json")).unwrap(), "new");
         let names: Vec<_> = std::fs::read_dir(&root).unwrap().map(|e| e.unwrap().file_name()).collect();
         assert_eq!(names, vec![std::ffi::OsString::from("run")]);
+        let _ = std::fs::remove_dir_all(&root);
+    }
+
+    #[test]
+    fn a_file_is_written_whole_and_a_failed_write_leaves_nothing() {
+        let root = scratch("file");
+        std::fs::create_dir_all(&root).unwrap();
+        write_file(&root.join("plan.ron"), b"()").unwrap();
+        assert_eq!(std::fs::read(root.join("plan.ron")).unwrap(), b"()");
+        assert!(write_file(&root, b"()").unwrap_err().to_string().contains("is a folder"));
+        assert!(write_file(&root.join("missing/plan.ron"), b"()").is_err());
+        let names: Vec<_> = std::fs::read_dir(&root).unwrap().map(|e| e.unwrap().file_name()).collect();
+        assert_eq!(names, vec![std::ffi::OsString::from("plan.ron")]);
         let _ = std::fs::remove_dir_all(&root);
     }
 }

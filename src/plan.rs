@@ -103,6 +103,12 @@ pub enum PlanError {
     #[error("{what} is {value} m: {fix}")]
     BadSection { what: &'static str, value: f64, fix: &'static str },
     #[error(
+        "the plan would have {points} joint points (at most {MAX_JOINT_POINTS}): the section is too large for one cycle, or --via-spacing too fine; give a smaller section or a larger spacing"
+    )]
+    TooManyPoints { points: f64 },
+    #[error("the most a revolute joint may be lifted is {value}°: give 0 to 180°")]
+    BadLiftAngle { value: f64 },
+    #[error(
         "the tip links have no collision shape centred on the head, so the head's diameter (the pass spacing) is unknown; give the cutter link its drum"
     )]
     NoHead,
@@ -250,6 +256,11 @@ fn plan_with(
     };
     let (top, bottom) = (floor + spec.height - r, floor + r);
     let most = 2.0 * r * (1.0 - spec.pass_margin);
+    // a bound before anything is allocated: every pass crosses half the section
+    let estimate = ((top - bottom) / most + 2.0) * (0.5 * (spec.width + spec.overlap) / spec.via_spacing + 1.0);
+    if estimate.is_nan() || estimate > MAX_JOINT_POINTS as f64 {
+        return Err(PlanError::TooManyPoints { points: estimate.round() });
+    }
     let mut passes = (((top - bottom) / most).ceil() as usize + 1).max(2);
     passes += passes % 2;
     let spacing = (top - bottom) / (passes - 1) as f64;
@@ -335,6 +346,15 @@ fn plan_with(
     })
 }
 
+/// Most joint points a plan may have (each is solved at every candidate face).
+pub const MAX_JOINT_POINTS: usize = 10_000;
+
+/// Most a joint range may be widened: prismatic joints by metres, revolute by radians.
+pub const MAX_LIFT: (f64, f64) = (10.0, std::f64::consts::PI);
+
+/// Finest via spacing, m.
+pub const MIN_VIA_SPACING: f64 = 0.01;
+
 fn check(spec: &PlanSpec) -> Result<(), PlanError> {
     let bad = |what, value, fix| Err(PlanError::BadSection { what, value, fix });
     if !(spec.width > 0.0 && spec.width.is_finite()) {
@@ -349,8 +369,14 @@ fn check(spec: &PlanSpec) -> Result<(), PlanError> {
     if !(spec.overlap >= 0.0 && spec.overlap < spec.width) {
         return bad("the overlap", spec.overlap, "give a strip narrower than the section");
     }
-    if spec.via_spacing.is_nan() || spec.via_spacing <= 0.0 {
-        return bad("the via spacing", spec.via_spacing, "give a positive spacing");
+    if spec.via_spacing.is_nan() || spec.via_spacing < MIN_VIA_SPACING {
+        return bad("the via spacing", spec.via_spacing, "give at least 0.01 m");
+    }
+    if !(0.0..=MAX_LIFT.0).contains(&spec.max_lift_length) {
+        return bad("the most a prismatic joint may be lifted", spec.max_lift_length, "give 0 to 10 m");
+    }
+    if !(0.0..=MAX_LIFT.1).contains(&spec.max_lift_angle) {
+        return Err(PlanError::BadLiftAngle { value: spec.max_lift_angle.to_degrees() });
     }
     Ok(())
 }

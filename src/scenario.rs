@@ -469,6 +469,10 @@ fn contains_null_from_number(value: &ron::Value) -> bool {
     }
 }
 
+/// The scenario's fields that are maps by name, into which a path may add a key
+/// (`robot.joint_limits.left_boom.upper=5.0`).
+const KEYED_FIELDS: [&str; 1] = ["robot.joint_limits"];
+
 /// Replaces the value at a dotted path (`a.b.3.c`; `a.b[3]` also works). The path must
 /// exist; a single-key object whose key is a variant name (an enum with data) is
 /// stepped into without naming it.
@@ -480,11 +484,18 @@ pub fn set_path(tree: &mut serde_json::Value, path: &str, value: serde_json::Val
     }
     let mut node = tree;
     let mut walked = String::new();
+    let mut fresh = false;
     for (i, part) in parts.iter().enumerate() {
         node = step_into_variant(node, part);
         let last = i + 1 == parts.len();
         let next = match node {
             serde_json::Value::Object(map) => {
+                if !map.contains_key(*part) && (fresh || KEYED_FIELDS.contains(&walked.as_str())) {
+                    // a new key of a map, or a field of an entry just added at its
+                    // defaults (the schema checks the name when the tree is read back)
+                    map.insert(part.to_string(), serde_json::Value::Object(serde_json::Map::new()));
+                    fresh = true;
+                }
                 if !map.contains_key(*part) {
                     let known: Vec<&str> = map.keys().map(String::as_str).collect();
                     let place = if walked.is_empty() { "the scenario".to_string() } else { format!("`{walked}`") };
@@ -588,6 +599,21 @@ mod tests {
         assert_eq!(s.robot.joint_limits["right_yaw"], RangeSpec { lower: None, upper: None });
         let s = Scenario::default().with_overrides(&["laneway=()".into()]).unwrap();
         assert_eq!(s.laneway, Some(LanewaySpec::default()));
+    }
+
+    #[test]
+    fn a_path_may_add_a_joint_to_the_limit_overrides_whole_or_one_bound_at_a_time() {
+        let s = Scenario::default()
+            .with_overrides(&[
+                "robot.joint_limits.left_boom=(lower: 4.0, upper: 5.0)".into(),
+                "robot.joint_limits.right_boom.upper=5.2".into(),
+            ])
+            .unwrap();
+        assert_eq!(s.robot.joint_limits["left_boom"], RangeSpec { lower: Some(4.0), upper: Some(5.0) });
+        assert_eq!(s.robot.joint_limits["right_boom"], RangeSpec { lower: None, upper: Some(5.2) });
+        let (_, reason) =
+            Scenario::default().with_overrides(&["robot.joint_limits.left_boom.uper=5.2".into()]).unwrap_err();
+        assert!(reason.contains("uper"), "{reason}");
     }
 
     #[test]

@@ -190,6 +190,14 @@ fn a_section_out_of_reach_is_refused_naming_the_first_point_and_how_far() {
 }
 
 #[test]
+fn a_section_too_large_for_one_cycle_is_refused_before_any_point_is_made() {
+    // 1 km square: about 1,100 passes of about 2,000 points each, far beyond the bound
+    let target = PathBuf::from("plan_1000x1000.ron");
+    let error = plan_for(1000.0, 1000.0, 0.0, &target).unwrap_err().to_string();
+    assert!(error.contains("joint points") && error.contains("at most 10000"), "{error}");
+}
+
+#[test]
 fn the_plan_command_writes_a_scenario_that_loads() {
     let out = std::env::temp_dir().join(format!("dacr-plan-cli-{}.ron", std::process::id()));
     let result = std::process::Command::new(env!("CARGO_BIN_EXE_dacr"))

@@ -69,16 +69,18 @@ pub fn run(args: &PlanArgs) -> Result<ExitCode> {
     spec.via_spacing = args.via_spacing;
     spec.max_lift_length = args.max_lift_length;
     spec.max_lift_angle = args.max_lift_angle.to_radians();
-    if !(spec.max_lift_length >= 0.0 && spec.max_lift_angle >= 0.0) {
-        bail!("--max-lift-length and --max-lift-angle must not be negative");
+    if !(0.0..=10.0).contains(&spec.max_lift_length) {
+        bail!("--max-lift-length {}: give 0 to 10 m", args.max_lift_length);
+    }
+    if !(0.0..=180.0).contains(&args.max_lift_angle) {
+        bail!("--max-lift-angle {}: give 0 to 180 degrees", args.max_lift_angle);
     }
     let target = args.out.clone().unwrap_or_else(|| {
         let name = |v: f64| format!("{v}").replace('.', "p");
         PathBuf::from(format!("plan_{}x{}.ron", name(width), name(height)))
     });
     let plan = plan(&base, &robot, &spec, &target)?;
-    std::fs::write(&target, &plan.scenario_text)
-        .with_context(|| format!("{}: cannot write the scenario", target.display()))?;
+    dacr::output::write_file(&target, plan.scenario_text.as_bytes()).context("cannot write the scenario")?;
 
     // what the plan is, on one screen
     println!(

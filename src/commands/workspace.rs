@@ -63,6 +63,9 @@ struct Timing {
     threads: usize,
 }
 
+/// Most worker threads `--threads` may ask for.
+const MAX_THREADS: usize = 256;
+
 /// Mode 2's rail travel by default: what the rail covers in the scenario's cycle at its
 /// rail speed, within the rail's range from where it starts.
 fn cycle_rail_travel(source: &ScenarioFile, robot: &dacr::Robot) -> Result<f64> {
@@ -107,7 +110,13 @@ pub fn run(args: &WorkspaceArgs) -> Result<ExitCode> {
         Some(t) => check_rail_travel(t, &source, &robot)?,
         None => cycle_rail_travel(&source, &robot)?,
     };
-    let threads = args.threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let threads = args.threads.unwrap_or(cores);
+    if threads > MAX_THREADS {
+        bail!(
+            "--threads {threads}: give at most {MAX_THREADS} (this machine has {cores} cores; more threads than cores only wait)"
+        );
+    }
     let spec = WorkspaceSpec {
         samples: args.samples,
         seed: args.seed,

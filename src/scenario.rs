@@ -377,7 +377,14 @@ impl Scenario {
                 .split_once('=')
                 .ok_or_else(|| (item.clone(), "expected PATH=VALUE, e.g. controller.damping=0.1".to_string()))?;
             let (path, value) = (path.trim(), value.trim());
-            let value = parse_value(value).map_err(|reason| (path.to_string(), reason))?;
+            let generic = parse_value(value).map_err(|reason| (path.to_string(), reason));
+            // read as the field's own type where the path allows it (enum variants with
+            // data keep their names: `trajectory=Cartesian(left: Circle(...), ...)`)
+            let value = match (generic, typed_value(path, value)) {
+                (Err(e), _) if e.1.contains("not finite") => return Err(e),
+                (_, Some(typed)) => typed,
+                (generic, None) => generic?,
+            };
             scenario = scenario.with_value(path, value)?;
         }
         Ok(scenario)
@@ -393,6 +400,25 @@ impl Scenario {
             (path.to_string(), if at == "." || at == path { reason } else { format!("{reason} (at {at})") })
         })
     }
+}
+
+/// The VALUE of `--set PATH=VALUE` read as the type of the field at PATH, by reading
+/// `(a: (b: VALUE))` as a scenario; `None` where that does not work (list indices,
+/// map keys, a value of the wrong type), which the generic reading then reports.
+fn typed_value(path: &str, text: &str) -> Option<serde_json::Value> {
+    let parts: Vec<&str> = path.split('.').collect();
+    let identifier = |p: &&str| {
+        p.chars().next().is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
+            && p.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
+    };
+    if !parts.iter().all(identifier) {
+        return None;
+    }
+    let nested = parts.iter().rev().fold(text.to_string(), |inner, part| format!("({part}: {inner})"));
+    let options = ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME);
+    let parsed: Scenario = options.from_str(&nested).ok()?;
+    let tree = serde_json::to_value(&parsed).ok()?;
+    parts.iter().try_fold(&tree, |node, part| node.get(*part)).cloned()
 }
 
 /// Parses the VALUE of `--set PATH=VALUE` as RON; a bare word is a string (so
@@ -614,6 +640,20 @@ mod tests {
         let (_, reason) =
             Scenario::default().with_overrides(&["robot.joint_limits.left_boom.uper=5.2".into()]).unwrap_err();
         assert!(reason.contains("uper"), "{reason}");
+    }
+
+    #[test]
+    fn an_enum_variant_with_data_may_be_set_whole() {
+        let s = Scenario::default()
+            .with_overrides(&[
+                "trajectory=Cartesian(left: Circle(x: 5.2, center: (2.0, 1.7), radius: 1.0, period: 10.0), right: Circle(x: 5.2, center: (-2.0, 1.7), radius: 0.5, period: 20.0))".into(),
+            ])
+            .unwrap();
+        let TrajectorySpec::Cartesian { right, .. } = &s.trajectory else { panic!("{:?}", s.trajectory) };
+        let Curve::Circle { radius, period, .. } = right else { panic!("{right:?}") };
+        assert_eq!((*radius, *period), (0.5, 20.0));
+        let (_, reason) = Scenario::default().with_overrides(&["duration=NaN".into()]).unwrap_err();
+        assert!(reason.contains("not finite"), "{reason}");
     }
 
     #[test]

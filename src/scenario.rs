@@ -335,11 +335,14 @@ impl Scenario {
     /// Parses scenario text; `file` locates relative paths and names the file in messages.
     pub fn from_ron_str(text: &str, file: &Path, overrides: &[String]) -> Result<ScenarioFile, ScenarioError> {
         let options = ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME);
-        let mut scenario: Scenario = options.from_str(text).map_err(|e| ScenarioError::Syntax {
+        let mut scenario: Scenario = read_ron(text, &options).map_err(|(e, field)| ScenarioError::Syntax {
             file: file.to_path_buf(),
             line: e.span.start.line,
             column: e.span.start.col,
-            message: e.code.to_string(),
+            message: match field {
+                Some(field) => format!("{field}: {}", e.code),
+                None => e.code.to_string(),
+            },
         })?;
         if let Some((field, value)) = first_non_finite(&scenario) {
             return Err(ScenarioError::Invalid {
@@ -399,6 +402,26 @@ impl Scenario {
             let reason = e.into_inner().to_string();
             (path.to_string(), if at == "." || at == path { reason } else { format!("{reason} (at {at})") })
         })
+    }
+}
+
+/// RON text read as a `T`; an error comes with its place and, where it lies inside a
+/// field, that field's dotted path.
+pub fn read_ron<T: serde::de::DeserializeOwned>(
+    text: &str,
+    options: &ron::Options,
+) -> Result<T, (ron::error::SpannedError, Option<String>)> {
+    let mut reader = ron::Deserializer::from_str_with_options(text, options).map_err(|e| (e, None))?;
+    match serde_path_to_error::deserialize(&mut reader) {
+        Ok(value) => {
+            reader.end().map_err(|e| (reader.span_error(e), None))?;
+            Ok(value)
+        }
+        Err(e) => {
+            let path = e.path().to_string();
+            let field = (path != "." && !path.is_empty()).then_some(path);
+            Err((reader.span_error(e.into_inner()), field))
+        }
     }
 }
 

@@ -52,6 +52,11 @@ fn a_physics_step_that_does_not_divide_the_control_period_is_caught_at_load() {
 }
 
 #[test]
+fn a_value_of_the_wrong_type_is_named_by_its_field_line_and_column() {
+    assert_names("wrong_type.ron", &["wrong_type.ron:3:", "control_rate", "Expected float"]);
+}
+
+#[test]
 fn a_syntax_error_has_its_line_and_column() {
     assert_names("syntax.ron", &["syntax.ron:4:"]);
 }

@@ -335,14 +335,8 @@ impl Scenario {
     /// Parses scenario text; `file` locates relative paths and names the file in messages.
     pub fn from_ron_str(text: &str, file: &Path, overrides: &[String]) -> Result<ScenarioFile, ScenarioError> {
         let options = ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME);
-        let mut scenario: Scenario = read_ron(text, &options).map_err(|(e, field)| ScenarioError::Syntax {
-            file: file.to_path_buf(),
-            line: e.span.start.line,
-            column: e.span.start.col,
-            message: match field {
-                Some(field) => format!("{field}: {}", e.code),
-                None => e.code.to_string(),
-            },
+        let mut scenario: Scenario = read_ron(text, &options).map_err(|(line, column, message)| {
+            ScenarioError::Syntax { file: file.to_path_buf(), line, column, message }
         })?;
         if let Some((field, value)) = first_non_finite(&scenario) {
             return Err(ScenarioError::Invalid {
@@ -405,22 +399,29 @@ impl Scenario {
     }
 }
 
-/// RON text read as a `T`; an error comes with its place and, where it lies inside a
-/// field, that field's dotted path.
+/// RON text read as a `T`; an error is (line, column, message), the message led by
+/// the dotted path of the field it lies in, where it lies in one.
 pub fn read_ron<T: serde::de::DeserializeOwned>(
     text: &str,
     options: &ron::Options,
-) -> Result<T, (ron::error::SpannedError, Option<String>)> {
-    let mut reader = ron::Deserializer::from_str_with_options(text, options).map_err(|e| (e, None))?;
+) -> Result<T, (usize, usize, String)> {
+    let place = |e: ron::error::SpannedError, field: Option<String>| {
+        let message = match field {
+            Some(field) => format!("{field}: {}", e.code),
+            None => e.code.to_string(),
+        };
+        (e.span.start.line, e.span.start.col, message)
+    };
+    let mut reader = ron::Deserializer::from_str_with_options(text, options).map_err(|e| place(e, None))?;
     match serde_path_to_error::deserialize(&mut reader) {
         Ok(value) => {
-            reader.end().map_err(|e| (reader.span_error(e), None))?;
+            reader.end().map_err(|e| place(reader.span_error(e), None))?;
             Ok(value)
         }
         Err(e) => {
             let path = e.path().to_string();
             let field = (path != "." && !path.is_empty()).then_some(path);
-            Err((reader.span_error(e.into_inner()), field))
+            Err(place(reader.span_error(e.into_inner()), field))
         }
     }
 }

@@ -153,6 +153,13 @@ impl Model {
             if offset < 0.0 {
                 return Err(invalid(&field, format!("{offset} s; an arm cannot start before the run")));
             }
+            let longest = MAX_CONTROL_STEPS as f64 * control_period;
+            if offset > longest {
+                return Err(invalid(
+                    &field,
+                    format!("{offset:e} s; a run lasts at most {MAX_CONTROL_STEPS} control steps ({longest} s)"),
+                ));
+            }
         }
         let (paths, virtual_link) = match &s.trajectory {
             TrajectorySpec::JointPoints { points, segment_steps, paper_virtual_link } => {

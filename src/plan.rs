@@ -369,6 +369,11 @@ fn check(spec: &PlanSpec) -> Result<(), PlanError> {
     if !(spec.overlap >= 0.0 && spec.overlap < spec.width) {
         return bad("the overlap", spec.overlap, "give a strip narrower than the section");
     }
+    for (what, value) in [("the floor", spec.floor), ("the face", spec.face)] {
+        if let Some(v) = value.filter(|v| !v.is_finite()) {
+            return bad(what, v, "give a finite position in the base frame");
+        }
+    }
     if spec.via_spacing.is_nan() || spec.via_spacing < MIN_VIA_SPACING {
         return bad("the via spacing", spec.via_spacing, "give at least 0.01 m");
     }

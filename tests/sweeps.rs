@@ -169,3 +169,132 @@ fn every_shipped_sweep_file_expands() {
     }
     assert!(count >= 3);
 }
+
+#[test]
+fn a_sweep_that_varies_the_robot_urdf_or_the_output_folder_is_refused_at_plan_time() {
+    for (name, needles) in [
+        ("vary_urdf.ron", vec!["vary[0]", "`robot.urdf`", "one robot", "robot.joint_limits", "one sweep per URDF"]),
+        ("vary_robot.ron", vec!["vary[1]", "`robot`", "robot.urdf", "robot.joint_limits"]),
+        ("vary_output.ron", vec!["vary[0]", "`output`", "runs/<id>/"]),
+    ] {
+        let dir = scratch(name);
+        let out = dacr(&["sweep", "plan", &fixture(name), "--out", dir.to_str().unwrap()]);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{name}: {stderr}");
+        for needle in needles {
+            assert!(stderr.contains(needle), "{name}: `{needle}` missing from {stderr}");
+        }
+        assert!(!dir.join("manifest.jsonl").exists(), "{name}: a refused plan wrote a manifest");
+    }
+}
+
+#[test]
+fn a_planned_folder_whose_robot_urdf_or_base_ron_was_edited_is_refused_by_run_and_merge() {
+    let dir = scratch("edited");
+    ok(&dacr(&["sweep", "plan", &fixture("small.ron"), "--out", dir.to_str().unwrap()]));
+    for file in ["robot.urdf", "base.ron"] {
+        let path = dir.join(file);
+        let planned = std::fs::read(&path).unwrap();
+        let mut edited = planned.clone();
+        edited.extend_from_slice(if file == "base.ron" { b"\n// edited\n" } else { b"\n<!-- edited -->\n" });
+        std::fs::write(&path, &edited).unwrap();
+        let hashes = [dacr::sweep::content_hash(&planned), dacr::sweep::content_hash(&edited)];
+        for args in
+            [vec!["sweep", "run", dir.to_str().unwrap(), "--jobs", "1"], vec!["sweep", "merge", dir.to_str().unwrap()]]
+        {
+            let out = dacr(&args);
+            let stderr = String::from_utf8_lossy(&out.stderr);
+            assert_eq!(out.status.code(), Some(2), "{file}, {args:?}: {stderr}");
+            for needle in [file, &hashes[0], &hashes[1], "fresh folder"] {
+                assert!(stderr.contains(needle), "{file}, {args:?}: `{needle}` missing from {stderr}");
+            }
+        }
+        assert_eq!(std::fs::read_dir(dir.join("runs")).unwrap().count(), 0, "{file}: a refused run ran");
+        std::fs::write(&path, &planned).unwrap();
+    }
+    // as planned again, the folder runs
+    ok(&dacr(&["sweep", "run", dir.to_str().unwrap(), "--jobs", "2", "--shard", "0/8"]));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_run_with_a_cut_short_or_disagreeing_summary_is_merged_as_corrupt_and_run_again() {
+    let dir = scratch("corrupt");
+    ok(&dacr(&["sweep", &fixture("small.ron"), "--out", dir.to_str().unwrap(), "--jobs", "2"]));
+    let clean = results(&dir);
+    let summary = |id: &str| dir.join("runs").join(id).join("summary.json");
+    let text = std::fs::read_to_string(summary("0001")).unwrap();
+    std::fs::write(summary("0001"), &text[..text.len() / 2]).unwrap();
+    std::fs::write(summary("0002"), text.replace("\"status\": \"completed\"", "\"status\": \"failed\"")).unwrap();
+    std::fs::write(summary("0005"), "{}\n").unwrap();
+    std::fs::remove_file(summary("0006")).unwrap();
+    let merge = dacr(&["sweep", "merge", dir.to_str().unwrap()]);
+    let stdout = String::from_utf8_lossy(&merge.stdout);
+    assert_eq!(merge.status.code(), Some(1), "{stdout}");
+    for (id, why) in [
+        ("0001", "summary.json does not parse"),
+        ("0002", "status `failed`"),
+        ("0005", "summary.json has no `status`"),
+        ("0006", "summary.json is missing"),
+    ] {
+        let listed = stdout.lines().find(|l| l.starts_with(&format!("corrupt {id}: ")));
+        assert!(listed.is_some_and(|l| l.contains(why)), "{id}: {stdout}");
+    }
+    assert!(stdout.contains("4 of 8 runs completed"), "{stdout}");
+    let csv = String::from_utf8(results(&dir)).unwrap();
+    let corrupt: Vec<&str> =
+        csv.lines().filter(|l| l.contains(",corrupt,")).map(|l| l.split(',').next().unwrap()).collect();
+    assert_eq!(corrupt, ["0001", "0002", "0005", "0006"], "{csv}");
+    // a run again redoes exactly those, and the results are as before
+    let resumed = ok(&dacr(&["sweep", "run", dir.to_str().unwrap(), "--jobs", "2"]));
+    assert!(resumed.contains("4 runs done, 0 failed, 4 skipped"), "{resumed}");
+    ok(&dacr(&["sweep", "merge", dir.to_str().unwrap()]));
+    assert_eq!(results(&dir), clean);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The text of the number after `"key":` in a line of JSON.
+fn number_text<'a>(line: &'a str, key: &str) -> &'a str {
+    let at = line.find(&format!("\"{key}\":")).unwrap_or_else(|| panic!("no {key} in {line}")) + key.len() + 3;
+    let rest = line[at..].trim_start();
+    &rest[..rest.find([',', '}', '\n']).unwrap_or(rest.len())]
+}
+
+#[test]
+fn every_parameter_cell_of_results_csv_is_the_manifest_value_to_the_bit_and_the_run_uses_it() {
+    let dir = scratch("random-bits");
+    ok(&dacr(&["sweep", "plan", &fixture("random_256.ron"), "--out", dir.to_str().unwrap()]));
+    let manifest = std::fs::read_to_string(dir.join("manifest.jsonl")).unwrap();
+    let paths = ["clearance.arm_arm", "clearance.arm_wall"];
+    let planned: Vec<[&str; 2]> = manifest.lines().map(|l| paths.map(|p| number_text(l, p))).collect();
+    assert_eq!(planned.len(), 256);
+    // the values a fast, not correctly rounded, float parser reads one step off
+    let off_by_a_step = |text: &str| serde_json::from_str::<f64>(text).unwrap() != text.parse::<f64>().unwrap();
+    let hard: Vec<usize> = (0..256).filter(|&i| planned[i].iter().any(|t| off_by_a_step(t))).collect();
+    assert!(!hard.is_empty(), "no value here tells an exact parser from a lossy one");
+    // run two of those runs alone (shard i/256 is run i)
+    for &i in hard.iter().take(2) {
+        ok(&dacr(&["sweep", "run", dir.to_str().unwrap(), "--jobs", "1", "--shard", &format!("{i}/256")]));
+    }
+    let merge = dacr(&["sweep", "merge", dir.to_str().unwrap()]);
+    assert_eq!(merge.status.code(), Some(1), "the others are missing");
+    let csv = String::from_utf8(results(&dir)).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(header[1..3], paths);
+    for (i, line) in lines.enumerate() {
+        let cells: Vec<&str> = line.split(',').collect();
+        for k in 0..2 {
+            assert_eq!(cells[1 + k], planned[i][k], "run {i}, {}: results.csv and the manifest differ", paths[k]);
+            assert_eq!(cells[1 + k].parse::<f64>().unwrap().to_bits(), planned[i][k].parse::<f64>().unwrap().to_bits());
+        }
+    }
+    // the runs used exactly the planned clearances: their summaries say so
+    for &i in hard.iter().take(2) {
+        let summary = std::fs::read_to_string(dir.join("runs").join(format!("{i:04}")).join("summary.json")).unwrap();
+        for (k, key) in ["clearance_arm_arm_m", "clearance_arm_wall_m"].iter().enumerate() {
+            assert_eq!(number_text(&summary, key), planned[i][k], "run {i}: {key}");
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -154,5 +154,8 @@ fn merge(dir: &Path) -> Result<ExitCode> {
     for (id, reason) in &merged.failed {
         say!("failed {id}: {reason}");
     }
+    for (id, reason) in &merged.corrupt {
+        say!("corrupt {id}: {reason} (dacr sweep run runs it again)");
+    }
     Ok(if merged.is_complete() { ExitCode::SUCCESS } else { ExitCode::from(1) })
 }

@@ -1,11 +1,11 @@
 //! Manifest + run folders ⇒ `results.csv` (one row a run, by id) and `report/` (the
 //! metrics against each varied parameter; the collision-free region of a two-parameter
-//! grid), with the missing and failed runs listed.
+//! grid), with the missing, failed and corrupt runs listed.
 
 use std::fmt::Write as _;
 use std::path::Path;
 
-use super::{ManifestEntry, PlanInfo, RunRecord, SweepDir, SweepError};
+use super::{ManifestEntry, PlanInfo, RunRecord, RunResult, SweepDir, SweepError};
 use crate::plot::{Panel, Series, panels_svg};
 
 /// The summary metrics in results.csv, in order (keys of summary.json).
@@ -35,23 +35,24 @@ pub struct Merged {
     pub missing: Vec<String>,
     /// (id, reason) of the runs that failed.
     pub failed: Vec<(String, String)>,
+    /// (id, what is wrong) of the runs whose folder holds a result that cannot be
+    /// trusted (a summary.json cut short, unreadable or disagreeing with run.json);
+    /// `dacr sweep run` runs them again.
+    pub corrupt: Vec<(String, String)>,
 }
 
 impl Merged {
     pub fn is_complete(&self) -> bool {
-        self.missing.is_empty() && self.failed.is_empty()
+        self.missing.is_empty() && self.failed.is_empty() && self.corrupt.is_empty()
     }
 }
 
-/// A result: the run's record and its summary, if any.
+/// A result: the run's record and its summary, if any, or why it cannot be trusted.
 struct Row<'a> {
     entry: &'a ManifestEntry,
     record: Option<RunRecord>,
     summary: Option<serde_json::Value>,
-}
-
-fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Option<T> {
-    std::fs::read_to_string(path).ok().and_then(|t| serde_json::from_str(&t).ok())
+    corrupt: Option<String>,
 }
 
 fn cell(value: &serde_json::Value) -> String {
@@ -74,14 +75,13 @@ fn metric(summary: &serde_json::Value, key: &str) -> serde_json::Value {
 pub fn merge(dir: &Path) -> Result<Merged, SweepError> {
     let folder = SweepDir::new(dir);
     let (plan, entries) = folder.read()?;
+    folder.check_inputs(&plan, &entries)?;
     let rows: Vec<Row> = entries
         .iter()
-        .map(|entry| {
-            let run = folder.run(&entry.id);
-            let record: Option<RunRecord> =
-                read_json(&run.join("run.json")).filter(|r: &RunRecord| r.scenario_hash == entry.scenario_hash);
-            let summary = record.as_ref().and_then(|_| read_json(&run.join("summary.json")));
-            Row { entry, record, summary }
+        .map(|entry| match folder.result(entry) {
+            RunResult::Missing => Row { entry, record: None, summary: None, corrupt: None },
+            RunResult::Corrupt(why) => Row { entry, record: None, summary: None, corrupt: Some(why) },
+            RunResult::Done { record, summary } => Row { entry, record: Some(record), summary, corrupt: None },
         })
         .collect();
 
@@ -110,6 +110,11 @@ pub fn merge(dir: &Path) -> Result<Merged, SweepError> {
             let _ = write!(csv, ",{}", cell(row.entry.parameters.get(p).unwrap_or(&serde_json::Value::Null)));
         }
         let (status, reason) = match &row.record {
+            None if row.corrupt.is_some() => {
+                let why = row.corrupt.clone().unwrap_or_default();
+                merged.corrupt.push((row.entry.id.clone(), why.clone()));
+                ("corrupt".to_string(), why)
+            }
             None => {
                 merged.missing.push(row.entry.id.clone());
                 ("missing".to_string(), String::new())

@@ -6,11 +6,12 @@
 //! - [`run`]: the runs of one shard ⇒ `runs/<id>/`, each written atomically, skipped when
 //!   already there with matching hashes, a failure recorded without stopping the others.
 //! - [`merge`]: the manifest and the run folders ⇒ `results.csv` and `report/`, with the
-//!   missing and failed runs listed.
+//!   missing, failed and corrupt runs listed.
 //!
 //! Shards take every N-th run (run i belongs to shard i mod N), so the same folder can be
 //! run by Slurm job arrays, Kubernetes indexed jobs, HTCondor or GNU parallel alike.
 
+pub mod json;
 pub mod merge;
 pub mod plan;
 pub mod run;
@@ -79,6 +80,10 @@ pub struct PlanInfo {
     pub axes: Vec<(Vec<String>, usize)>,
     /// "dacr <version>".
     pub program: String,
+    /// SHA-256 of the folder's `base.ron` as planned (absent in folders planned before
+    /// it was recorded).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub base_hash: Option<String>,
 }
 
 /// SHA-256 of some bytes, as `sha256:<hex>`.
@@ -145,12 +150,12 @@ impl SweepDir {
         let read = |path: &Path| {
             std::fs::read_to_string(path).map_err(|source| SweepError::Io { file: path.to_path_buf(), source })
         };
-        let plan: PlanInfo = serde_json::from_str(&read(&self.plan())?)
-            .map_err(|e| SweepError::Invalid { file: self.plan(), problem: e.to_string() })?;
+        let plan: PlanInfo = json::from_str(&read(&self.plan())?)
+            .map_err(|problem| SweepError::Invalid { file: self.plan(), problem })?;
         let text = read(&self.manifest())?;
         let mut entries = Vec::with_capacity(plan.runs);
         for (k, line) in text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty()) {
-            let entry: ManifestEntry = serde_json::from_str(line)
+            let entry: ManifestEntry = json::from_str(line)
                 .map_err(|e| SweepError::Invalid { file: self.manifest(), problem: format!("line {}: {e}", k + 1) })?;
             entries.push(entry);
         }
@@ -176,4 +181,113 @@ pub struct RunRecord {
     pub scenario_hash: String,
     pub urdf_hash: String,
     pub program_hash: String,
+}
+
+impl SweepDir {
+    /// Checks that the folder's `robot.urdf` and `base.ron` are the files that were
+    /// planned: their hashes against the manifest's `urdf_hash` and plan.json's
+    /// `base_hash`. A folder edited after planning would run (or merge) other inputs
+    /// than its manifest records, so it is refused.
+    pub fn check_inputs(&self, plan: &PlanInfo, entries: &[ManifestEntry]) -> Result<(), SweepError> {
+        let hash_of = |path: PathBuf| {
+            std::fs::read(&path)
+                .map(|bytes| content_hash(&bytes))
+                .map_err(|source| SweepError::Io { file: path, source })
+        };
+        let changed = |file: PathBuf, actual: &str, planned: &str| SweepError::Invalid {
+            file,
+            problem: format!(
+                "changed since the sweep was planned: it hashes to {actual}, the plan recorded {planned}; \
+                 the runs must use the files they were planned with, so plan the sweep again into a fresh \
+                 folder (dacr sweep plan SWEEP.ron --out NEW_DIR) instead of editing a planned one"
+            ),
+        };
+        if !entries.is_empty() {
+            let actual = hash_of(self.urdf())?;
+            if let Some(entry) = entries.iter().find(|e| e.urdf_hash != actual) {
+                return Err(changed(self.urdf(), &actual, &entry.urdf_hash));
+            }
+        }
+        if let Some(planned) = &plan.base_hash {
+            let actual = hash_of(self.base())?;
+            if &actual != planned {
+                return Err(changed(self.base(), &actual, planned));
+            }
+        }
+        Ok(())
+    }
+
+    /// What `runs/<id>/` holds for this entry.
+    pub fn result(&self, entry: &ManifestEntry) -> RunResult {
+        let run = self.run(&entry.id);
+        let record_text = match std::fs::read_to_string(run.join("run.json")) {
+            Ok(text) => text,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return RunResult::Missing,
+            Err(e) => return RunResult::Corrupt(format!("run.json cannot be read: {e}")),
+        };
+        let record: RunRecord = match json::from_str(&record_text) {
+            Ok(record) => record,
+            Err(e) => return RunResult::Corrupt(format!("run.json does not parse: {e}")),
+        };
+        if record.id != entry.id || record.scenario_hash != entry.scenario_hash || record.urdf_hash != entry.urdf_hash {
+            // a result of another plan: as good as none
+            return RunResult::Missing;
+        }
+        if record.status != "completed" && record.status != "failed" {
+            return RunResult::Corrupt(format!("run.json has status `{}`", record.status));
+        }
+        let summary_text = match std::fs::read_to_string(run.join("summary.json")) {
+            Ok(text) => Some(text),
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => None,
+            Err(e) => return RunResult::Corrupt(format!("summary.json cannot be read: {e}")),
+        };
+        let summary = match summary_text {
+            None if record.status == "completed" => {
+                return RunResult::Corrupt("run.json says completed but summary.json is missing".into());
+            }
+            // a run that failed before it simulated has no summary
+            None => None,
+            Some(text) => match json::parse(&text) {
+                Err(e) => return RunResult::Corrupt(format!("summary.json does not parse: {e}")),
+                Ok(summary) => {
+                    if let Err(problem) = summary_agrees(&summary, &record) {
+                        return RunResult::Corrupt(problem);
+                    }
+                    if !run.join("events.csv").exists() {
+                        return RunResult::Corrupt("events.csv is missing".into());
+                    }
+                    Some(summary)
+                }
+            },
+        };
+        RunResult::Done { record, summary }
+    }
+}
+
+/// Whether a summary.json is whole and says what run.json says.
+fn summary_agrees(summary: &serde_json::Value, record: &RunRecord) -> Result<(), String> {
+    let Some(fields) = summary.as_object() else { return Err("summary.json is not an object".into()) };
+    let Some(status) = fields.get("status").and_then(|s| s.as_str()) else {
+        return Err("summary.json has no `status`".into());
+    };
+    if status != record.status {
+        return Err(format!("summary.json has status `{status}`, run.json `{}`", record.status));
+    }
+    let keys = merge::METRICS.iter().map(|m| if *m == "first_collision_time_s" { "first_collision" } else { m });
+    if let Some(key) = keys.chain(["joint_rmse"]).find(|k| !fields.contains_key(*k)) {
+        return Err(format!("summary.json has no `{key}`"));
+    }
+    Ok(())
+}
+
+/// What a run folder holds.
+#[derive(Clone, Debug, PartialEq)]
+pub enum RunResult {
+    /// No result for this entry (none at all, or one of another plan).
+    Missing,
+    /// A result that cannot be trusted: run.json or summary.json unreadable, cut short,
+    /// or disagreeing; the reason.
+    Corrupt(String),
+    /// A whole result: the record and, unless the run failed before simulating, its summary.
+    Done { record: RunRecord, summary: Option<serde_json::Value> },
 }

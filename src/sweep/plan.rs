@@ -293,6 +293,14 @@ pub fn expand(sweep: &SweepFile, file: &Path) -> Result<(Planned, Scenario, Stri
                 scenario = scenario.with_value(path, value.clone()).map_err(|(path, reason)| {
                     SweepError::Parameter { file: file.to_path_buf(), place: format!("vary[{a}]"), path, reason }
                 })?;
+                if let Some(reason) = not_honoured(&base_scenario, &scenario) {
+                    return Err(SweepError::Parameter {
+                        file: file.to_path_buf(),
+                        place: format!("vary[{a}]"),
+                        path: path.clone(),
+                        reason,
+                    });
+                }
                 parameters.insert(path.clone(), value.clone());
             }
         }
@@ -309,7 +317,9 @@ pub fn expand(sweep: &SweepFile, file: &Path) -> Result<(Planned, Scenario, Stri
         .name
         .clone()
         .unwrap_or_else(|| file.file_stem().map_or("sweep".into(), |s| s.to_string_lossy().into_owned()));
+    let base_text = base_text(&base_scenario, file)?;
     let info = PlanInfo {
+        base_hash: Some(content_hash(base_text.as_bytes())),
         name,
         parameters: paths,
         runs: total,
@@ -318,6 +328,43 @@ pub fn expand(sweep: &SweepFile, file: &Path) -> Result<(Planned, Scenario, Stri
         program: concat!("dacr ", env!("CARGO_PKG_VERSION")).to_string(),
     };
     Ok((Planned { info, entries }, base_scenario, urdf_text))
+}
+
+/// Why a run's scenario cannot be run as the sweep folder runs it, if it cannot: every
+/// run uses the folder's one `robot.urdf` (the robot planned into it) and writes to
+/// `runs/<id>/`, so a value that changes `robot.urdf` or `output` would be ignored.
+fn not_honoured(base: &Scenario, run: &Scenario) -> Option<String> {
+    if run.robot.urdf != base.robot.urdf {
+        return Some(format!(
+            "this sets robot.urdf to {}, but a sweep runs one robot, the one planned into its folder \
+             (robot.urdf); vary robot.joint_limits instead, or plan one sweep per URDF (set the URDF with \
+             the sweep's `set: [\"robot.urdf=FILE\"]` or in its base scenario)",
+            run.robot.urdf.as_ref().map_or("none (the built-in robot)".into(), |p| format!("`{}`", p.display()))
+        ));
+    }
+    if run.output != base.output {
+        return Some(
+            "a sweep writes every run to runs/<id>/ in its folder, so a run's output folder would be ignored; \
+             drop this axis (choose the sweep's folder with --out)"
+                .into(),
+        );
+    }
+    None
+}
+
+/// `base.ron`'s text: the base scenario as RON. It must read back to the same scenario
+/// (every number to the bit), or the runs would not run what the manifest records.
+fn base_text(base: &Scenario, file: &Path) -> Result<String, SweepError> {
+    let text = ron::ser::to_string_pretty(base, ron::ser::PrettyConfig::default())
+        .map_err(|e| SweepError::Invalid { file: file.to_path_buf(), problem: format!("base.ron: {e}") })?;
+    let back = Scenario::from_ron_str(&text, Path::new("base.ron"), &[]).map_err(Box::new)?.scenario;
+    if &back != base {
+        return Err(SweepError::Invalid {
+            file: file.to_path_buf(),
+            problem: "the base scenario does not read back from base.ron as it was written".into(),
+        });
+    }
+    Ok(text)
 }
 
 /// SHA-256 of a scenario's canonical JSON.
@@ -349,8 +396,7 @@ pub fn plan(file: &Path, dir: &Path) -> Result<Planned, SweepError> {
         std::fs::rename(&tmp, &path).map_err(|source| SweepError::Io { file: path, source })
     };
     std::fs::create_dir_all(folder.runs()).map_err(|source| SweepError::Io { file: folder.runs(), source })?;
-    let base_text = ron::ser::to_string_pretty(&base, ron::ser::PrettyConfig::default())
-        .map_err(|e| SweepError::Invalid { file: folder.base(), problem: e.to_string() })?;
+    let base_text = base_text(&base, file)?;
     write(folder.urdf(), &urdf)?;
     write(folder.base(), &base_text)?;
     let info = serde_json::to_string_pretty(&planned.info).expect("plan info serialises") + "\n";

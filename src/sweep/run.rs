@@ -6,7 +6,7 @@
 use std::path::Path;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use super::{ManifestEntry, RunRecord, SweepDir, SweepError};
+use super::{ManifestEntry, RunRecord, RunResult, SweepDir, SweepError};
 use crate::model::Model;
 use crate::output::Staging;
 use crate::scenario::{Scenario, ScenarioFile};
@@ -108,6 +108,13 @@ fn execute(dir: &SweepDir, base: &Scenario, entry: &ManifestEntry, program: &str
         let mut source = ScenarioFile { file: dir.base(), scenario };
         source.scenario.robot.urdf = Some(dir.urdf());
         let model = Model::build(&source).map_err(|e| format!("invalid parameters: {e}"))?;
+        let urdf_hash = super::content_hash(model.urdf_text.as_bytes());
+        if urdf_hash != entry.urdf_hash {
+            return Err(format!(
+                "robot.urdf changed while the sweep ran: it hashes to {urdf_hash}, the plan recorded {}; plan the sweep again into a fresh folder",
+                entry.urdf_hash
+            ));
+        }
         let run = crate::sim::run(&model, &mut |_| {});
         let summary = Summary::of(&model, &run);
         Ok::<_, String>((
@@ -144,11 +151,20 @@ fn execute(dir: &SweepDir, base: &Scenario, entry: &ManifestEntry, program: &str
     }
 }
 
-/// Whether `runs/<id>/` holds a result for this entry from this program.
+/// Whether `runs/<id>/` holds a whole result for this entry from this program: run.json
+/// with the entry's hashes and this program's, and (unless the run failed before it
+/// simulated) a summary.json that parses, is whole and has run.json's status. Anything
+/// less is run again, its folder replaced whole.
 pub fn is_done(dir: &SweepDir, entry: &ManifestEntry, program: &str) -> bool {
-    let Ok(text) = std::fs::read_to_string(dir.run(&entry.id).join("run.json")) else { return false };
-    let Ok(record) = serde_json::from_str::<RunRecord>(&text) else { return false };
-    record.scenario_hash == entry.scenario_hash && record.urdf_hash == entry.urdf_hash && record.program_hash == program
+    matches!(dir.result(entry), RunResult::Done { record, .. } if record.program_hash == program)
+}
+
+/// The scenario hash of a run as the planner computed it: the folder's URDF named as
+/// the planner names it, `robot.urdf`, whatever folder the sweep is in now.
+fn planned_hash(scenario: &Scenario) -> String {
+    let mut scenario = scenario.clone();
+    scenario.robot.urdf = Some(std::path::PathBuf::from("robot.urdf"));
+    super::plan::scenario_hash(&scenario)
 }
 
 fn write(dir: &SweepDir, outcomes: &Outcomes) -> Result<(), SweepError> {
@@ -180,11 +196,29 @@ pub fn run_shard(
 ) -> Result<ShardReport, SweepError> {
     let start = std::time::Instant::now();
     let folder = SweepDir::new(dir);
-    let (_, entries) = folder.read()?;
+    let (plan, entries) = folder.read()?;
+    folder.check_inputs(&plan, &entries)?;
     let base = Scenario::load(&folder.base(), &[]).map_err(Box::new)?.scenario;
     let program = super::program_hash();
     let mine: Vec<&ManifestEntry> =
         entries.iter().enumerate().filter(|(i, _)| shard.contains(*i)).map(|(_, e)| e).collect();
+    // every run's scenario, as it will run, is the one the manifest planned
+    for entry in &mine {
+        if let Ok(scenario) = scenario_of(&base, entry) {
+            let hash = planned_hash(&scenario);
+            if hash != entry.scenario_hash {
+                return Err(SweepError::Invalid {
+                    file: folder.manifest(),
+                    problem: format!(
+                        "run {}: base.ron with the run's parameters hashes to {hash}, the manifest recorded {}, \
+                         so the run would not run what was planned (base.ron or the manifest changed after \
+                         planning); plan the sweep again into a fresh folder",
+                        entry.id, entry.scenario_hash
+                    ),
+                });
+            }
+        }
+    }
     let (done, failed, skipped) = (AtomicUsize::new(0), AtomicUsize::new(0), AtomicUsize::new(0));
     let total = mine.len();
     let pool = rayon::ThreadPoolBuilder::new().num_threads(jobs.max(1)).build().map_err(|e| SweepError::Invalid {

@@ -268,10 +268,12 @@ fn every_parameter_cell_of_results_csv_is_the_manifest_value_to_the_bit_and_the_
     let paths = ["clearance.arm_arm", "clearance.arm_wall"];
     let planned: Vec<[&str; 2]> = manifest.lines().map(|l| paths.map(|p| number_text(l, p))).collect();
     assert_eq!(planned.len(), 256);
-    // the values a fast, not correctly rounded, float parser reads one step off
-    let off_by_a_step = |text: &str| serde_json::from_str::<f64>(text).unwrap() != text.parse::<f64>().unwrap();
-    let hard: Vec<usize> = (0..256).filter(|&i| planned[i].iter().any(|t| off_by_a_step(t))).collect();
-    assert!(!hard.is_empty(), "no value here tells an exact parser from a lossy one");
+    // values that need all 17 significant digits: those a fast float parser that is
+    // not correctly rounded can read one step off (1.0280389129293481 is one)
+    let seventeen_digits =
+        |text: &str| text.trim_start_matches(['-', '0', '.']).chars().filter(char::is_ascii_digit).count() >= 17;
+    let hard: Vec<usize> = (0..256).filter(|&i| planned[i].iter().any(|t| seventeen_digits(t))).collect();
+    assert!(!hard.is_empty(), "no value here needs 17 digits");
     // run two of those runs alone (shard i/256 is run i)
     for &i in hard.iter().take(2) {
         ok(&dacr(&["sweep", "run", dir.to_str().unwrap(), "--jobs", "1", "--shard", &format!("{i}/256")]));

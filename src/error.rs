@@ -32,11 +32,23 @@ pub enum RobotError {
         "{file}: tip link `{tip}` is not carried by the rail joint `{rail}` (its chain from the root: {chain}); name a tip below the rail"
     )]
     TipNotOnRail { file: PathBuf, tip: String, rail: String, chain: String },
+    /// An element or attribute that is malformed, missing, repeated, not supported or
+    /// beyond what the physics can hold, found in the XML before urdf-rs reads it.
+    /// `owner` is the link, joint or material it belongs to; `element` the element as
+    /// written (with the offending attribute), `problem` what is wrong and the fix.
+    #[error("{file}:{line}:{column}: {owner}: {element}: {problem}")]
+    Malformed { file: PathBuf, line: usize, column: usize, owner: String, element: String, problem: String },
     /// A joint type the kinematic model cannot represent.
     #[error(
         "{file}{line}: joint `{joint}` is of type {kind}, which is not supported {place} (use revolute, continuous, prismatic or fixed)"
     )]
     UnsupportedJoint { file: PathBuf, line: LineRef, joint: String, kind: String, place: String },
+    /// A movable joint on neither arm's chain from the root to its tip; `detail` gives
+    /// both chains and the fix.
+    #[error(
+        "{file}{line}: joint `{joint}` is {kind} but lies on neither arm's chain, so nothing would drive it (only fixed joints may hang off the chains): {detail}"
+    )]
+    MovableOffChain { file: PathBuf, line: LineRef, joint: String, kind: String, detail: String },
     /// A joint limit with lower above upper.
     #[error("{file}{line}: joint `{joint}`: lower limit {lower} is above upper limit {upper}; swap them")]
     InvertedLimit { file: PathBuf, line: LineRef, joint: String, lower: f64, upper: f64 },

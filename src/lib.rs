@@ -5,6 +5,7 @@
 //! Modules in data-flow order:
 //!
 //! - [`error`]: what can be wrong with an input, naming the file, the place and the fix
+//! - [`urdf_document`]: URDF text ⇒ checked (every number, required part and shape, with its line and column)
 //! - [`robot`]: URDF ⇒ `Robot`, the immutable kinematic tree (rail + two arms)
 //! - [`kinematics`]: (`Robot`, q) ⇒ link poses, head poses, Jacobians, relative Jacobian J_R
 //! - [`pseudo_inverse`]: J ⇒ damped pseudo-inverse by SVD, with the singular values
@@ -37,6 +38,7 @@ pub mod sim;
 pub mod summary;
 pub mod sweep;
 pub mod trajectory;
+pub mod urdf_document;
 pub mod workspace;
 pub mod workspace_report;
 

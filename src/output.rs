@@ -53,14 +53,25 @@ fn check_replaceable(target: &Path) -> Result<(), OutputError> {
     {
         return Err(refused(target, "is the current folder or holds it; give a folder of its own, e.g. out/run"));
     }
-    let mut entries = std::fs::read_dir(target).map_err(error(target, "cannot read the output folder"))?;
-    if target.join(MARKER).is_file() || entries.next().is_none() {
+    let entries = std::fs::read_dir(target).map_err(error(target, "cannot read the output folder"))?;
+    let names: Vec<std::ffi::OsString> = entries.flatten().map(|e| e.file_name()).collect();
+    if target.join(MARKER).is_file() || names.iter().all(|n| n.to_str().is_some_and(is_output_file)) {
         return Ok(());
     }
     Err(refused(
         target,
         "holds files dacr did not write, and an output folder is replaced whole; give another --out, or empty it",
     ))
+}
+
+/// Whether a file name is one dacr writes into an output folder (so a folder of only
+/// these, written before outputs were marked, is an earlier output too).
+fn is_output_file(name: &str) -> bool {
+    const NAMES: [&str; 6] =
+        ["summary.json", "timing.json", "timeseries.csv", "events.csv", "run.json", "clearance.svg"];
+    NAMES.contains(&name)
+        || (name.starts_with("fig") && name.ends_with(".svg"))
+        || (name.starts_with("workspace_") && name.ends_with(".ply"))
 }
 
 /// Clears what a killed run left beside `target`: the previous output moved aside
@@ -249,8 +260,9 @@ mod tests {
         let root = scratch("abandon");
         let target = root.join("run");
         std::fs::create_dir_all(&target).unwrap();
-        std::fs::write(target.join(MARKER), "").unwrap();
+        // an output written before outputs were marked: only files dacr writes
         std::fs::write(target.join("summary.json"), "previous").unwrap();
+        std::fs::write(target.join("fig12_joint_rates.svg"), "previous").unwrap();
         let staging = Staging::prepare(&target, 10).unwrap();
         staging.write("summary.json", b"new").unwrap();
         staging.abandon();

@@ -398,12 +398,7 @@ impl Model {
         }
 
         let name = s.name.clone().unwrap_or_else(|| "scenario".into());
-        if name.is_empty() || name == "." || name == ".." || name.contains(['/', '\\']) {
-            return Err(invalid(
-                "name",
-                format!("{name:?}; the name is the output folder's (out/<name>): give a plain name such as \"mode2\""),
-            ));
-        }
+        check_name(&name).map_err(|problem| invalid("name", problem))?;
         let output = s.output.clone().unwrap_or_else(|| Path::new("out").join(&name));
         Ok(Model {
             name,
@@ -483,6 +478,17 @@ fn first_unreachable(reference: &Reference, robot: &Robot, period: f64, steps: u
             })
         })
     })
+}
+
+/// A run's name, which names its output folder (`out/<name>`): not empty, `.`, `..`
+/// or a path.
+pub fn check_name(name: &str) -> Result<(), String> {
+    if name.is_empty() || name == "." || name == ".." || name.contains(['/', '\\']) {
+        return Err(format!(
+            "{name:?}; the name is the output folder's (out/<name>): give a plain name such as \"mode2\""
+        ));
+    }
+    Ok(())
 }
 
 fn check_curve(curve: &Curve, control_period: f64) -> Result<(), String> {

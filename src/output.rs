@@ -67,11 +67,28 @@ fn check_replaceable(target: &Path) -> Result<(), OutputError> {
 /// Whether a file name is one dacr writes into an output folder (so a folder of only
 /// these, written before outputs were marked, is an earlier output too).
 fn is_output_file(name: &str) -> bool {
-    const NAMES: [&str; 6] =
-        ["summary.json", "timing.json", "timeseries.csv", "events.csv", "run.json", "clearance.svg"];
-    NAMES.contains(&name)
-        || (name.starts_with("fig") && name.ends_with(".svg"))
-        || (name.starts_with("workspace_") && name.ends_with(".ply"))
+    const NAMES: [&str; 19] = [
+        "summary.json",
+        "timing.json",
+        "timeseries.csv",
+        "events.csv",
+        "run.json",
+        "clearance.svg",
+        "fig12_joint_rates.svg",
+        "fig13_joints.svg",
+        "fig14_relative_position.svg",
+        "fig15_relative_error.svg",
+        "fig16_head_paths.svg",
+        "fig6_single_arm_workspace.svg",
+        "fig7_associated_workspace.svg",
+        "fig8_projection_sections.svg",
+        "workspace_left_mode1.ply",
+        "workspace_left_mode2.ply",
+        "workspace_right_mode1.ply",
+        "workspace_right_mode2.ply",
+        "collision_free_region.svg",
+    ];
+    NAMES.contains(&name) || (name.starts_with("metrics_vs_") && name.ends_with(".svg"))
 }
 
 /// Clears what a killed run left beside `target`: the previous output moved aside
@@ -79,19 +96,34 @@ fn is_output_file(name: &str) -> bool {
 /// processes that no longer run go.
 fn recover(parent: &Path, name: &str, target: &Path) -> Result<(), OutputError> {
     let aside = parent.join(format!(".{name}.old"));
-    if aside.is_dir() {
+    // only an earlier output moved aside by dacr (marked), never a folder of the user's
+    if aside.join(MARKER).is_file() {
         if std::fs::symlink_metadata(target).is_err() {
             std::fs::rename(&aside, target).map_err(error(&aside, "cannot restore the previous output"))?;
         } else {
             std::fs::remove_dir_all(&aside).map_err(error(&aside, "cannot remove a previous output left aside"))?;
         }
     }
-    // only this machine's: on a shared file system another machine's run may be alive
-    let prefix = format!(".{name}.partial-{}-", host());
+    // the staging folders: once a folder a process (a sweep prepares every run folder in
+    // one), and only this machine's and process namespace's (on a shared file system
+    // another machine's or container's run may be alive)
+    static SCANNED: std::sync::Mutex<Vec<PathBuf>> = std::sync::Mutex::new(Vec::new());
+    {
+        let mut scanned = SCANNED.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+        if scanned.iter().any(|p| p == parent) {
+            return Ok(());
+        }
+        scanned.push(parent.to_path_buf());
+    }
+    let mine = format!(".partial-{}-", host());
     let Ok(entries) = std::fs::read_dir(parent) else { return Ok(()) };
     for entry in entries.flatten() {
         let file_name = entry.file_name();
-        let Some(pid) = file_name.to_str().and_then(|n| n.strip_prefix(&prefix)) else { continue };
+        let Some(pid) =
+            file_name.to_str().and_then(|n| n.starts_with('.').then_some(n)?.rsplit_once(&mine)).map(|(_, pid)| pid)
+        else {
+            continue;
+        };
         if pid.parse::<u32>().is_ok_and(|pid| pid != std::process::id() && !process_runs(pid)) {
             let _ = std::fs::remove_dir_all(entry.path());
         }
@@ -99,13 +131,17 @@ fn recover(parent: &Path, name: &str, target: &Path) -> Result<(), OutputError> 
     Ok(())
 }
 
-/// This machine's name, as far as it can be known without a system call.
+/// Where this process's id means something: the machine's name and, on Linux, the
+/// process-id namespace (containers sharing a file system and a host name differ in it).
 fn host() -> String {
     let name = std::fs::read_to_string("/proc/sys/kernel/hostname")
         .ok()
         .or_else(|| std::env::var("HOSTNAME").ok())
         .unwrap_or_default();
-    let name: String = name.trim().chars().filter(|c| c.is_ascii_alphanumeric() || *c == '-').collect();
+    let namespace =
+        std::fs::read_link("/proc/self/ns/pid").map(|l| l.to_string_lossy().into_owned()).unwrap_or_default();
+    let name: String =
+        format!("{}{namespace}", name.trim()).chars().filter(|c| c.is_ascii_alphanumeric() || *c == '-').collect();
     if name.is_empty() { "host".into() } else { name }
 }
 
@@ -299,7 +335,15 @@ mod tests {
         std::fs::write(root.join("theirs/precious.txt"), "keep").unwrap();
         std::fs::write(root.join("a-file"), "keep").unwrap();
         std::os::unix::fs::symlink(root.join("theirs"), root.join("a-link")).unwrap();
-        for (name, why) in [("theirs", "files dacr did not write"), ("a-file", "not a folder"), ("a-link", "link")] {
+        // named like dacr's figures, but not one of them
+        std::fs::create_dir_all(root.join("figures")).unwrap();
+        std::fs::write(root.join("figures/fig2_results.svg"), "keep").unwrap();
+        for (name, why) in [
+            ("theirs", "files dacr did not write"),
+            ("a-file", "not a folder"),
+            ("a-link", "link"),
+            ("figures", "files dacr did not write"),
+        ] {
             let error = Staging::prepare(&root.join(name), 10).unwrap_err();
             let message = format!("{error}");
             assert!(message.contains(name) && message.contains(why), "{message}");
@@ -307,7 +351,7 @@ mod tests {
         assert_eq!(std::fs::read_to_string(root.join("theirs/precious.txt")).unwrap(), "keep");
         assert_eq!(std::fs::read_to_string(root.join("a-file")).unwrap(), "keep");
         let names: Vec<_> = std::fs::read_dir(&root).unwrap().map(|e| e.unwrap().file_name()).collect();
-        assert_eq!(names.len(), 3, "no staging folder is left: {names:?}");
+        assert_eq!(names.len(), 4, "no staging folder is left: {names:?}");
         let _ = std::fs::remove_dir_all(&root);
     }
 
@@ -354,6 +398,24 @@ mod tests {
         assert!(write_file(&root.join("missing/plan.ron"), b"()").is_err());
         let names: Vec<_> = std::fs::read_dir(&root).unwrap().map(|e| e.unwrap().file_name()).collect();
         assert_eq!(names, vec![std::ffi::OsString::from("plan.ron")]);
+        let _ = std::fs::remove_dir_all(&root);
+    }
+
+    #[test]
+    fn a_users_folder_named_like_an_aside_output_is_left_alone() {
+        let root = scratch("aside");
+        for target in ["present", "absent"] {
+            let aside = root.join(format!(".{target}.old"));
+            std::fs::create_dir_all(&aside).unwrap();
+            std::fs::write(aside.join("thesis.tex"), "keep").unwrap();
+        }
+        std::fs::create_dir_all(root.join("present")).unwrap();
+        for target in ["present", "absent"] {
+            Staging::prepare(&root.join(target), 10).unwrap().abandon();
+            let kept = root.join(format!(".{target}.old/thesis.tex"));
+            assert_eq!(std::fs::read_to_string(kept).unwrap(), "keep");
+        }
+        assert!(!root.join("absent").exists());
         let _ = std::fs::remove_dir_all(&root);
     }
 }

@@ -106,6 +106,10 @@ pub enum PlanError {
         "the plan would have {points} joint points (at most {MAX_JOINT_POINTS}): the section is too large for one cycle, or --via-spacing too fine; give a smaller section or a larger spacing"
     )]
     TooManyPoints { points: f64 },
+    #[error(
+        "the cycle lasts {cycle:.1} s, in which the rail would advance {advance:.3} m at {speed} m/s, beyond the {room:.3} m it can travel: give a smaller section, a larger --via-spacing, or a scenario with a slower rail_speed (--scenario)"
+    )]
+    RailTooShort { cycle: f64, advance: f64, speed: f64, room: f64 },
     #[error("the most a revolute joint may be lifted is {value}°: give 0 to 180°")]
     BadLiftAngle { value: f64 },
     #[error(
@@ -310,6 +314,16 @@ fn plan_with(
         })
         .collect();
 
+    // the rail must be able to advance through the whole cycle (it starts at 0)
+    let rail_fits = |cycle: f64| {
+        let speed = base.scenario.rail_speed;
+        let room = robot.dofs[robot.rail].limits.upper;
+        let advance = speed * cycle;
+        if advance > room + 1e-9 { Err(PlanError::RailTooShort { cycle, advance, speed, room }) } else { Ok(()) }
+    };
+    let path_seconds = segment_steps.iter().map(|&s| s as f64).sum::<f64>() * period;
+    rail_fits(path_seconds)?;
+
     // the right arm's start: the fewest control steps that keep the heads apart
     let draft =
         |offset: f64| scenario_text(base, robot, spec, target, &points, &segment_steps, &lifts, offset, floor, &head);
@@ -321,6 +335,7 @@ fn plan_with(
     let delay =
         (0..=n).find(|&d| conflict_free(&heads, d, strip, clearance)).ok_or(PlanError::TooNarrow { clearance })?;
     let start_offset = delay as f64 * period;
+    rail_fits(path_seconds + start_offset)?;
     let text = draft(start_offset);
     let model = build(&text, target)?;
     let (min_head_distance, max_face_deviation) = distances(&model, face);
@@ -584,23 +599,24 @@ fn lifts(robot: &Robot, arm_dofs: &[usize], points: &[Vec<f64>]) -> Vec<Lift> {
         let lo = points.iter().map(|p| p[i]).fold(f64::INFINITY, f64::min);
         let hi = points.iter().map(|p| p[i]).fold(f64::NEG_INFINITY, f64::max);
         if lo < dof.limits.lower {
-            out.push(Lift {
-                joint: dof.name.clone(),
-                bound: "lower",
-                from: dof.limits.lower,
-                to: (lo * 1e4).floor() / 1e4,
-            });
+            out.push(Lift { joint: dof.name.clone(), bound: "lower", from: dof.limits.lower, to: outwards(lo, -1.0) });
         }
         if hi > dof.limits.upper {
-            out.push(Lift {
-                joint: dof.name.clone(),
-                bound: "upper",
-                from: dof.limits.upper,
-                to: (hi * 1e4).ceil() / 1e4,
-            });
+            out.push(Lift { joint: dof.name.clone(), bound: "upper", from: dof.limits.upper, to: outwards(hi, 1.0) });
         }
     }
     out
+}
+
+/// `value` rounded outwards (`direction` −1 down, +1 up) to a multiple of 1e-4 that
+/// still holds it: `(value · 1e4).floor() / 1e4` alone can round back past it
+/// (3.6799999999999997 · 1e4 is 36800.0 in floating point).
+fn outwards(value: f64, direction: f64) -> f64 {
+    let mut k = if direction < 0.0 { (value * 1e4).floor() } else { (value * 1e4).ceil() };
+    while (k / 1e4 - value) * direction < 0.0 {
+        k += direction;
+    }
+    k / 1e4
 }
 
 /// Loads and builds a scenario text as the file `target`.
@@ -836,6 +852,16 @@ fn relative_to(path: &Path, target: &Path) -> std::path::PathBuf {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn a_lifted_bound_rounded_outwards_still_holds_the_value() {
+        let below = 3.6799999999999997_f64;
+        assert_eq!((below * 1e4).floor() / 1e4, 3.68, "the plain rounding goes past it");
+        assert!(super::outwards(below, -1.0) <= below && super::outwards(below, -1.0) > below - 2e-4);
+        assert_eq!(super::outwards(3.68, -1.0), 3.68);
+        let above = 5.8772_f64.next_up();
+        assert!(super::outwards(above, 1.0) >= above && super::outwards(above, 1.0) < above + 2e-4);
+    }
+
     use super::*;
 
     #[test]

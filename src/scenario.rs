@@ -536,7 +536,10 @@ pub fn set_path(tree: &mut serde_json::Value, path: &str, value: serde_json::Val
     let mut walked = String::new();
     let mut fresh = false;
     for (i, part) in parts.iter().enumerate() {
-        node = step_into_variant(node, part);
+        // a map's keys are names, not enum variants (URDF joint names may be capitalised)
+        if !KEYED_FIELDS.contains(&walked.as_str()) {
+            node = step_into_variant(node, part);
+        }
         let last = i + 1 == parts.len();
         let next = match node {
             serde_json::Value::Object(map) => {
@@ -661,6 +664,14 @@ mod tests {
             .unwrap();
         assert_eq!(s.robot.joint_limits["left_boom"], RangeSpec { lower: Some(4.0), upper: Some(5.0) });
         assert_eq!(s.robot.joint_limits["right_boom"], RangeSpec { lower: None, upper: Some(5.2) });
+        // beside a joint whose name reads like an enum variant
+        let s = Scenario::default()
+            .with_overrides(&[
+                "robot.joint_limits={\"Left_yaw\": ()}".into(),
+                "robot.joint_limits.left_boom.upper=5.8".into(),
+            ])
+            .unwrap();
+        assert_eq!(s.robot.joint_limits["left_boom"], RangeSpec { lower: None, upper: Some(5.8) });
         let (_, reason) =
             Scenario::default().with_overrides(&["robot.joint_limits.left_boom.uper=5.2".into()]).unwrap_err();
         assert!(reason.contains("uper"), "{reason}");

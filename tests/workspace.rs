@@ -257,13 +257,14 @@ fn the_command_writes_the_summary_clouds_and_figures() {
 #[test]
 fn inverted_ranges_no_samples_and_negative_or_too_long_travel_are_refused_clearly() {
     let out = scratch("errors");
-    let cases: [(&[&str], &[&str]); 5] = [
+    let cases: [(&[&str], &[&str]); 6] = [
         (&["--set", "robot.joint_limits={\"left_boom\": (lower: 5.0, upper: 4.0)}"], &["left_boom", "swap"]),
         (&["--samples", "0"], &["samples", "N ≥ 1"]),
         (&["--rail-travel", "-0.5"], &["rail travel", "-0.5", "≥ 0"]),
         // urdf/dacr.urdf's rail runs 0 … 3 m, and mode2.ron starts it at 0
         (&["--rail-travel", "3.5"], &["--rail-travel 3.5", "`rail`", "at most 3 m"]),
         (&["--threads", "1000"], &["--threads 1000", "at most 256"]),
+        (&["--set", "name=\"../escaped\""], &["name", "plain name"]),
     ];
     for (args, words) in cases {
         let mut all = vec!["workspace", "mode2.ron", "--out", out.to_str().unwrap()];

@@ -128,6 +128,9 @@ pub fn run(args: &WorkspaceArgs) -> Result<ExitCode> {
         cloud_points: args.cloud_points,
     };
     let name = source.scenario.name.clone().unwrap_or_else(|| "scenario".into());
+    if let Err(problem) = dacr::model::check_name(&name) {
+        bail!("{}: name: {problem}", source.file.display());
+    }
     let target = args.out.clone().unwrap_or_else(|| PathBuf::from("out").join(format!("{name}-workspace")));
     let staging = Staging::prepare(&target, dacr::workspace_report::expected_size(args.cloud_points))?;
     let loaded = start.elapsed().as_secs_f64();

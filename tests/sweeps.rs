@@ -126,20 +126,25 @@ fn a_sweep_killed_partway_resumes_to_the_same_results() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// `sweep plan` of the fixture exits 2 with every needle in its message, writing no manifest.
+fn assert_plan_refused(name: &str, needles: &[&str]) {
+    let dir = scratch(name);
+    let out = dacr(&["sweep", "plan", &fixture(name), "--out", dir.to_str().unwrap()]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{name}: {stderr}");
+    for needle in needles {
+        assert!(stderr.contains(needle), "{name}: `{needle}` missing from {stderr}");
+    }
+    assert!(!dir.join("manifest.jsonl").exists(), "{name}: a refused plan wrote a manifest");
+}
+
 #[test]
 fn a_path_that_does_not_exist_or_a_value_of_the_wrong_type_is_refused_at_plan_time() {
     for (name, needles) in [
         ("bad_path.ron", vec!["vary[0]", "controller.gainz", "no field `gainz`"]),
         ("bad_type.ron", vec!["vary[0]", "rail_speed", "expected f64"]),
     ] {
-        let dir = scratch(name);
-        let out = dacr(&["sweep", "plan", &fixture(name), "--out", dir.to_str().unwrap()]);
-        let stderr = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(2), "{name}: {stderr}");
-        for needle in needles {
-            assert!(stderr.contains(needle), "{name}: `{needle}` missing from {stderr}");
-        }
-        assert!(!dir.join("manifest.jsonl").exists(), "{name}: a refused plan wrote a manifest");
+        assert_plan_refused(name, &needles);
     }
 }
 
@@ -177,14 +182,7 @@ fn a_sweep_that_varies_the_robot_urdf_or_the_output_folder_is_refused_at_plan_ti
         ("vary_robot.ron", vec!["vary[1]", "`robot`", "robot.urdf", "robot.joint_limits"]),
         ("vary_output.ron", vec!["vary[0]", "`output`", "runs/<id>/"]),
     ] {
-        let dir = scratch(name);
-        let out = dacr(&["sweep", "plan", &fixture(name), "--out", dir.to_str().unwrap()]);
-        let stderr = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(2), "{name}: {stderr}");
-        for needle in needles {
-            assert!(stderr.contains(needle), "{name}: `{needle}` missing from {stderr}");
-        }
-        assert!(!dir.join("manifest.jsonl").exists(), "{name}: a refused plan wrote a manifest");
+        assert_plan_refused(name, &needles);
     }
 }
 

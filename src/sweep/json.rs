@@ -8,16 +8,10 @@
 //! writes back to the same bits; these are the sweep's only ways in.
 
 use serde::de::DeserializeOwned;
-use serde_json::Value;
 
 /// Parses JSON text into `T`, numbers exact.
 pub fn from_str<T: DeserializeOwned>(text: &str) -> Result<T, String> {
     serde_json::from_str(text).map_err(|e| e.to_string())
-}
-
-/// Parses JSON text into a value, numbers exact.
-pub fn parse(text: &str) -> Result<Value, String> {
-    from_str(text)
 }
 
 #[cfg(test)]

@@ -142,9 +142,7 @@ pub fn merge(dir: &Path) -> Result<Merged, SweepError> {
         csv.push('\n');
     }
     let results = dir.join("results.csv");
-    let tmp = results.with_extension("partial");
-    std::fs::write(&tmp, &csv).map_err(|source| SweepError::Io { file: tmp.clone(), source })?;
-    std::fs::rename(&tmp, &results).map_err(|source| SweepError::Io { file: results.clone(), source })?;
+    crate::output::write_file(&results, csv.as_bytes())?;
     write_report(dir, &plan, &rows)?;
     Ok(merged)
 }

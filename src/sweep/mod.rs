@@ -247,7 +247,7 @@ impl SweepDir {
             }
             // a run that failed before it simulated has no summary
             None => None,
-            Some(text) => match json::parse(&text) {
+            Some(text) => match json::from_str::<serde_json::Value>(&text) {
                 Err(e) => return RunResult::Corrupt(format!("summary.json does not parse: {e}")),
                 Ok(summary) => {
                     if let Err(problem) = summary_agrees(&summary, &record) {

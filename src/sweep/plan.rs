@@ -391,9 +391,7 @@ pub fn plan(file: &Path, dir: &Path) -> Result<Planned, SweepError> {
         });
     }
     let write = |path: PathBuf, text: &str| -> Result<(), SweepError> {
-        let tmp = path.with_extension("partial");
-        std::fs::write(&tmp, text).map_err(|source| SweepError::Io { file: tmp.clone(), source })?;
-        std::fs::rename(&tmp, &path).map_err(|source| SweepError::Io { file: path, source })
+        Ok(crate::output::write_file(&path, text.as_bytes())?)
     };
     std::fs::create_dir_all(folder.runs()).map_err(|source| SweepError::Io { file: folder.runs(), source })?;
     let base_text = base_text(&base, file)?;

@@ -11,11 +11,11 @@ use std::hint::black_box;
 use std::path::Path;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use dacr::model::Model;
-use dacr::monitor::{Monitor, pose_to_f32};
-use dacr::output::Staging;
+use dacr::io::output::Staging;
 use dacr::scenario::Scenario;
-use dacr::summary::Summary;
+use dacr::sim::model::Model;
+use dacr::sim::monitor::{Monitor, pose_to_f32};
+use dacr::sim::summary::Summary;
 
 fn mode2() -> Model {
     let file = Scenario::load(Path::new("scenarios/mode2.ron"), &[]).expect("scenarios/mode2.ron loads");
@@ -30,10 +30,10 @@ fn scenario(c: &mut Criterion) {
         b.iter(|| {
             let file = Scenario::load(Path::new("scenarios/mode2.ron"), &[]).unwrap();
             let model = Model::build(&file).unwrap();
-            let staging = Staging::prepare(&out, dacr::report::expected_size(&model)).unwrap();
+            let staging = Staging::prepare(&out, dacr::sim::outputs::expected_size(&model)).unwrap();
             let run = dacr::sim::run(&model, &mut |_| {});
             let summary = Summary::of(&model, &run);
-            dacr::report::write(&model, &run, &summary, &staging).unwrap();
+            dacr::sim::outputs::write(&model, &run, &summary, &staging).unwrap();
             black_box(staging.commit().unwrap());
         })
     });

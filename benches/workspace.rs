@@ -7,11 +7,11 @@ use std::hint::black_box;
 use std::path::Path;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use dacr::batch_fk::{HeadBatch, Kernel, LANES, Lanes, vectorised};
-use dacr::random::Xoshiro256PlusPlus;
-use dacr::section::HeadSize;
+use dacr::io::random::Xoshiro256PlusPlus;
+use dacr::robot::batch_fk::{HeadBatch, Kernel, LANES, Lanes, vectorised};
+use dacr::workspace::report::{Sections, WorkspaceSummary, figures};
+use dacr::workspace::section::HeadSize;
 use dacr::workspace::{Workspace, WorkspaceSpec};
-use dacr::workspace_report::{Sections, WorkspaceSummary, figures};
 use dacr::{Robot, RobotNames};
 use rayon::prelude::*;
 

@@ -29,8 +29,8 @@ enum Command {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    dacr::guard::quiet_panics();
-    let outcome = dacr::guard::catch(|| match cli.command {
+    dacr::io::guard::quiet_panics();
+    let outcome = dacr::io::guard::catch(|| match cli.command {
         Command::Scenario(args) => commands::scenario::run(&args),
         Command::Sweep(args) => commands::sweep::run(&args),
         Command::Kinematics(args) => commands::kinematics::run(&args),

@@ -5,14 +5,16 @@
 //! Relative paths are resolved next to the scenario file. `--set` overrides any field
 //! by its dotted path (`controller.gains.2=0.1`, `mode=Mode1`, `laneway.width=12`);
 //! the sweep files use the same paths. Checking that the values make sense is
-//! `Model::build`'s job; this module only reads.
+//! `Model::build`'s job; this module only reads, and loads the robot the scenario names
+//! (`load_robot`), which the simulation, the workspace and the sweeps all start from.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::ScenarioError;
+use crate::io::error::{RobotError, ScenarioError};
+use crate::robot::{Robot, RobotNames};
 
 /// The paper's K1 = diag(0.08, 0.068, 0.083, 0.07, 0.065, 0.08) (Sec. 5.3).
 pub const PAPER_GAINS: [f64; 6] = [0.08, 0.068, 0.083, 0.07, 0.065, 0.08];
@@ -595,6 +597,39 @@ fn step_into_variant<'a>(node: &'a mut serde_json::Value, part: &str) -> &'a mut
         _ => false,
     };
     if is_variant { node.as_object_mut().expect("checked").values_mut().next().expect("one entry") } else { node }
+}
+
+/// The URDF used when a scenario names none: `urdf/dacr.urdf`, built into the program.
+pub const BUILT_IN_URDF: &str = include_str!("../urdf/dacr.urdf");
+
+/// How the built-in URDF is named in messages.
+pub const BUILT_IN_URDF_NAME: &str = "urdf/dacr.urdf (built in)";
+
+/// A scenario's robot, with its limit overrides applied, and the URDF text it was read
+/// from. Only the robot is checked here (`Model::build` checks the rest), so that a
+/// workspace study may narrow a joint range that the scenario's own path would leave.
+pub fn load_robot(source: &ScenarioFile) -> Result<(Robot, String), ScenarioError> {
+    let (file, spec) = (&source.file, &source.scenario.robot);
+    let names =
+        RobotNames { rail: spec.rail.clone(), left_tip: spec.left_tip.clone(), right_tip: spec.right_tip.clone() };
+    let robot_error = |source| ScenarioError::Robot { file: file.clone(), source: Box::new(source) };
+    let (urdf_text, urdf_path) = match &spec.urdf {
+        Some(path) => (
+            std::fs::read_to_string(path)
+                .map_err(|source| robot_error(RobotError::Io { file: path.clone(), source }))?,
+            path.clone(),
+        ),
+        None => (BUILT_IN_URDF.to_string(), PathBuf::from(BUILT_IN_URDF_NAME)),
+    };
+    let robot = Robot::from_urdf_str(&urdf_text, &urdf_path, &names).map_err(robot_error)?;
+    let overrides: Vec<(String, Option<f64>, Option<f64>)> =
+        spec.joint_limits.iter().map(|(name, r)| (name.clone(), r.lower, r.upper)).collect();
+    let robot = robot.with_position_limits(&overrides).map_err(|e| ScenarioError::Invalid {
+        file: file.clone(),
+        field: "robot.joint_limits".into(),
+        problem: e.to_string(),
+    })?;
+    Ok((robot, urdf_text))
 }
 
 #[cfg(test)]

@@ -6,9 +6,9 @@ mod common;
 
 use common::{Solid, arm_arm_distance, run_and_summarise, scenario_model, to_f32, typed_in_arm_solids};
 use dacr::link_poses;
-use dacr::model::Model;
-use dacr::monitor::{EventKind, Monitor};
 use dacr::sim::Outcome;
+use dacr::sim::model::Model;
+use dacr::sim::monitor::{EventKind, Monitor};
 
 /// The first time (sampled every `dt` along the plan) at which a left-arm and a right-arm
 /// solid touch, and the two links.

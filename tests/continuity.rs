@@ -7,7 +7,7 @@ mod common;
 use common::{run_and_summarise, scenario_model};
 use dacr::head_poses;
 use dacr::sim::Outcome;
-use dacr::trajectory::curve_point;
+use dacr::sim::trajectory::curve_point;
 
 #[test]
 fn inverse_kinematics_puts_each_head_on_its_curve() {
@@ -55,8 +55,9 @@ fn the_paths_need_the_limits_lifted_as_the_paper_says() {
     let file = dacr::scenario::Scenario::load(&common::repo_path("scenarios/continuity.ron"), &[]).unwrap();
     let mut scenario = file.scenario.clone();
     scenario.robot.joint_limits.clear();
-    let message =
-        dacr::model::Model::build(&dacr::scenario::ScenarioFile { file: file.file, scenario }).unwrap_err().to_string();
+    let message = dacr::sim::model::Model::build(&dacr::scenario::ScenarioFile { file: file.file, scenario })
+        .unwrap_err()
+        .to_string();
     assert!(message.contains("_boom") && message.contains("outside its range"), "{message}");
 }
 

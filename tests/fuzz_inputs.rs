@@ -12,9 +12,9 @@ mod common;
 use std::path::{Path, PathBuf};
 
 use common::repo_path;
-use dacr::guard;
-use dacr::model::Model;
+use dacr::io::guard;
 use dacr::scenario::Scenario;
+use dacr::sim::model::Model;
 use dacr::sweep::plan::Draws;
 
 fn iterations() -> usize {
@@ -171,8 +171,8 @@ fn load_build_and_run(text: &str, file: &Path, steps: usize) -> Result<(), Strin
         {
             return Err(format!("a caught panic does not name the input: {cause}"));
         }
-        let _ = dacr::summary::Summary::of(&model, &run);
-        let _ = dacr::report::timeseries_csv(&model, &run);
+        let _ = dacr::sim::summary::Summary::of(&model, &run);
+        let _ = dacr::sim::outputs::timeseries_csv(&model, &run);
         Ok(())
     })
     .and_then(|r| r)

@@ -98,7 +98,7 @@ fn the_default_physics_step_agrees_with_one_four_times_smaller_within_2_percent(
     let coarse = run_and_summarise(&scenario_model("mode2.ron", &[])).1;
     let fine = run_and_summarise(&scenario_model("mode2.ron", &["physics_step=0.0025"])).1;
     assert_eq!(coarse.convergence_step, fine.convergence_step);
-    let metrics = |s: &dacr::summary::Summary| {
+    let metrics = |s: &dacr::sim::summary::Summary| {
         let mut m: Vec<(String, f64)> = s.joint_rmse.iter().map(|(k, v)| (k.clone(), *v)).collect();
         m.push(("max |e_p| after step 100".into(), s.max_relative_error_after_step_100_m.unwrap()));
         m

@@ -6,9 +6,9 @@ mod common;
 use std::path::{Path, PathBuf};
 
 use common::repo_path;
-use dacr::model::Model;
 use dacr::plan::{Plan, PlanSpec, plan};
 use dacr::scenario::Scenario;
+use dacr::sim::model::Model;
 use dacr::workspace::scenario_robot;
 
 /// The head radius of urdf/dacr.urdf's drum (radius 0.5 m, length 1 m), m.

@@ -5,7 +5,7 @@ mod common;
 
 use common::scenario_model;
 use dacr::link_poses;
-use dacr::plant::{Command, Plant};
+use dacr::sim::plant::{Command, Plant};
 use rand::rngs::Xoshiro256PlusPlus;
 use rand::{RngExt, SeedableRng};
 
@@ -13,7 +13,7 @@ use rand::{RngExt, SeedableRng};
 const TOLERANCE_M: f64 = 2e-5;
 const TOLERANCE_RAD: f64 = 2e-5;
 
-fn assert_plant_matches_model(model: &dacr::model::Model, plant: &Plant, case: &str) {
+fn assert_plant_matches_model(model: &dacr::sim::model::Model, plant: &Plant, case: &str) {
     let q = plant.read().q;
     let expected = link_poses(&model.robot, &q);
     for (link, (want, got)) in model.robot.links.iter().zip(expected.iter().zip(plant.link_poses())) {
@@ -24,7 +24,7 @@ fn assert_plant_matches_model(model: &dacr::model::Model, plant: &Plant, case: &
     }
 }
 
-fn random_start(model: &mut dacr::model::Model, rng: &mut Xoshiro256PlusPlus) {
+fn random_start(model: &mut dacr::sim::model::Model, rng: &mut Xoshiro256PlusPlus) {
     for (d, dof) in model.robot.dofs.iter().enumerate() {
         model.initial[d] = rng.random_range(dof.limits.lower..=dof.limits.upper);
     }

@@ -6,8 +6,8 @@ mod common;
 use std::process::Command;
 
 use common::repo_path;
-use dacr::model::Model;
 use dacr::scenario::Scenario;
+use dacr::sim::model::Model;
 
 fn error_of(name: &str) -> (String, String) {
     let path = repo_path(&format!("tests/fixtures/scenarios/{name}"));

@@ -13,7 +13,7 @@ fn every_file_in_scenarios_builds_a_model() {
             && !path.file_name().unwrap().to_string_lossy().starts_with("sweep")
         {
             let file = dacr::scenario::Scenario::load(&path, &[]).unwrap_or_else(|e| panic!("{e}"));
-            dacr::model::Model::build(&file).unwrap_or_else(|e| panic!("{e}"));
+            dacr::sim::model::Model::build(&file).unwrap_or_else(|e| panic!("{e}"));
             count += 1;
         }
     }

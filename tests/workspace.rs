@@ -9,9 +9,9 @@ use std::process::{Command, Output};
 
 use common::repo_path;
 use dacr::scenario::Scenario;
-use dacr::section::HeadSize;
+use dacr::workspace::report::Sections;
+use dacr::workspace::section::HeadSize;
 use dacr::workspace::{Workspace, WorkspaceSpec, scenario_robot};
-use dacr::workspace_report::Sections;
 
 /// One arm's joint ranges and dimensions, typed in here (the URDF's a2 = 1 m, head on
 /// the boom axis at the boom's length from the pitch axis, pitch axis at z = 0).

@@ -4,7 +4,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use anyhow::{Context, Result, bail};
-use dacr::model::{BUILT_IN_URDF, BUILT_IN_URDF_NAME};
+use dacr::scenario::{BUILT_IN_URDF, BUILT_IN_URDF_NAME};
 use dacr::{Kinematics, Robot, RobotNames, damped_pseudo_inverse};
 
 #[derive(clap::Args)]

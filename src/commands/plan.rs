@@ -80,7 +80,7 @@ pub fn run(args: &PlanArgs) -> Result<ExitCode> {
         PathBuf::from(format!("plan_{}x{}.ron", name(width), name(height)))
     });
     let plan = plan(&base, &robot, &spec, &target)?;
-    dacr::output::write_file(&target, plan.scenario_text.as_bytes()).context("cannot write the scenario")?;
+    dacr::io::output::write_file(&target, plan.scenario_text.as_bytes()).context("cannot write the scenario")?;
 
     // what the plan is, on one screen
     println!(

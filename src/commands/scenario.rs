@@ -6,11 +6,11 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use anyhow::Result;
-use dacr::model::Model;
-use dacr::output::Staging;
+use dacr::io::output::Staging;
 use dacr::scenario::Scenario;
 use dacr::sim::Outcome;
-use dacr::summary::Summary;
+use dacr::sim::model::Model;
+use dacr::sim::summary::Summary;
 
 #[derive(clap::Args)]
 pub struct ScenarioArgs {
@@ -63,7 +63,7 @@ pub fn run(args: &ScenarioArgs) -> Result<ExitCode> {
     let source = Scenario::load(&file, &args.set)?;
     let model = Model::build(&source)?;
     let target = args.out.clone().unwrap_or_else(|| model.output.clone());
-    let staging = Staging::prepare(&target, dacr::report::expected_size(&model))?;
+    let staging = Staging::prepare(&target, dacr::sim::outputs::expected_size(&model))?;
     let loaded = start.elapsed().as_secs_f64();
 
     // simulate, with a progress bar on a terminal
@@ -96,7 +96,7 @@ pub fn run(args: &ScenarioArgs) -> Result<ExitCode> {
     // outputs, swapped in whole
     let write_start = Instant::now();
     let summary = Summary::of(&model, &run);
-    if let Err(e) = dacr::report::write(&model, &run, &summary, &staging) {
+    if let Err(e) = dacr::sim::outputs::write(&model, &run, &summary, &staging) {
         staging.abandon();
         return Err(e.into());
     }

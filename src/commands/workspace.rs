@@ -6,12 +6,12 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
-use dacr::model::Model;
-use dacr::output::Staging;
+use dacr::io::output::Staging;
 use dacr::scenario::{Scenario, ScenarioFile};
-use dacr::section::HeadSize;
+use dacr::sim::model::Model;
+use dacr::workspace::report::{Sections, WorkspaceSummary};
+use dacr::workspace::section::HeadSize;
 use dacr::workspace::{Workspace, WorkspaceSpec, scenario_robot};
-use dacr::workspace_report::{Sections, WorkspaceSummary};
 
 #[derive(clap::Args)]
 pub struct WorkspaceArgs {
@@ -128,11 +128,11 @@ pub fn run(args: &WorkspaceArgs) -> Result<ExitCode> {
         cloud_points: args.cloud_points,
     };
     let name = source.scenario.name.clone().unwrap_or_else(|| "scenario".into());
-    if let Err(problem) = dacr::model::check_name(&name) {
+    if let Err(problem) = dacr::sim::model::check_name(&name) {
         bail!("{}: name: {problem}", source.file.display());
     }
     let target = args.out.clone().unwrap_or_else(|| PathBuf::from("out").join(format!("{name}-workspace")));
-    let staging = Staging::prepare(&target, dacr::workspace_report::expected_size(args.cloud_points))?;
+    let staging = Staging::prepare(&target, dacr::workspace::report::expected_size(args.cloud_points))?;
     let loaded = start.elapsed().as_secs_f64();
 
     // the workspace, then the sections it covers
@@ -152,7 +152,7 @@ pub fn run(args: &WorkspaceArgs) -> Result<ExitCode> {
     // the report, swapped in whole
     let write_start = Instant::now();
     let summary = WorkspaceSummary::of(&name, &robot.name, &workspace, &sections);
-    if let Err(e) = dacr::workspace_report::write(&summary, &workspace, &sections, &staging) {
+    if let Err(e) = dacr::workspace::report::write(&summary, &workspace, &sections, &staging) {
         staging.abandon();
         return Err(e.into());
     }
@@ -167,7 +167,7 @@ pub fn run(args: &WorkspaceArgs) -> Result<ExitCode> {
     };
     staging.write("timing.json", serde_json::to_string_pretty(&timing)?.as_bytes())?;
     let out = staging.commit()?;
-    print!("{}", dacr::workspace_report::text(&summary));
+    print!("{}", dacr::workspace::report::text(&summary));
     println!(
         "took {:.2} s on {threads} threads (volumes {:.2} s, sections {:.2} s, files {:.2} s) -> {}",
         timing.total_s,

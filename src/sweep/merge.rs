@@ -6,7 +6,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use super::{ManifestEntry, PlanInfo, RunRecord, RunResult, SweepDir, SweepError};
-use crate::plot::{Panel, Series, panels_svg};
+use crate::io::plot::{Panel, Series, panels_svg};
 
 /// The summary metrics in results.csv, in order (keys of summary.json).
 pub const METRICS: [&str; 14] = [
@@ -142,13 +142,13 @@ pub fn merge(dir: &Path) -> Result<Merged, SweepError> {
         csv.push('\n');
     }
     let results = dir.join("results.csv");
-    crate::output::write_file(&results, csv.as_bytes())?;
+    crate::io::output::write_file(&results, csv.as_bytes())?;
     write_report(dir, &plan, &rows)?;
     Ok(merged)
 }
 
 fn write_report(dir: &Path, plan: &PlanInfo, rows: &[Row]) -> Result<(), SweepError> {
-    let staging = crate::output::Staging::prepare(&dir.join("report"), 1 << 20)?;
+    let staging = crate::io::output::Staging::prepare(&dir.join("report"), 1 << 20)?;
     let numeric = |row: &Row, p: &str| row.entry.parameters.get(p).and_then(|v| v.as_f64());
     let value = |row: &Row, key: &str| row.summary.as_ref().and_then(|s| metric(s, key).as_f64());
     let shown = [

@@ -40,11 +40,11 @@ pub enum SweepError {
     #[error("{file}: {problem}")]
     Invalid { file: PathBuf, problem: String },
     #[error(transparent)]
-    Scenario(#[from] Box<crate::error::ScenarioError>),
+    Scenario(#[from] Box<crate::io::error::ScenarioError>),
     #[error(transparent)]
-    Output(#[from] crate::output::OutputError),
+    Output(#[from] crate::io::output::OutputError),
     #[error(transparent)]
-    Plot(#[from] crate::plot::PlotError),
+    Plot(#[from] crate::io::plot::PlotError),
 }
 
 /// One line of `manifest.jsonl`: a fully resolved run.
@@ -113,7 +113,7 @@ pub fn program_hash() -> String {
 /// The run's seed: the first number of the portable generator for (master seed, the
 /// run-seed stream, the run index), so it depends on nothing else.
 pub fn run_seed(master: u64, index: usize) -> u64 {
-    crate::random::Xoshiro256PlusPlus::for_chunk(master, 0, index as u64).next_u64()
+    crate::io::random::Xoshiro256PlusPlus::for_chunk(master, 0, index as u64).next_u64()
 }
 
 /// The files of a sweep folder.

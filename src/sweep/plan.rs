@@ -13,7 +13,7 @@
 //!   redrawn until it falls within its bounds) from a generator seeded by the sweep's
 //!   `seed` alone.
 //!
-//! The generator is `crate::random`'s SplitMix64-seeded xoshiro256++, with numbers made
+//! The generator is `crate::io::random`'s SplitMix64-seeded xoshiro256++, with numbers made
 //! from its bits there (not by a library's distribution code), so a seed gives the same
 //! draws on any platform and with any library version; the draws are written into the
 //! manifest, so running them never depends on the generator.
@@ -23,8 +23,8 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use super::{ManifestEntry, PlanInfo, SweepDir, SweepError, content_hash, program_hash, run_seed};
-use crate::model::BUILT_IN_URDF;
-use crate::random::Xoshiro256PlusPlus;
+use crate::io::random::Xoshiro256PlusPlus;
+use crate::scenario::BUILT_IN_URDF;
 use crate::scenario::Scenario;
 
 /// A sweep file.
@@ -65,7 +65,7 @@ pub enum Draw {
     Normal { path: String, mean: f64, std: f64, low: f64, high: f64 },
 }
 
-/// The sweep's random draws: the portable generator of `crate::random`, on its own
+/// The sweep's random draws: the portable generator of `crate::io::random`, on its own
 /// stream of the master seed.
 pub struct Draws(Xoshiro256PlusPlus);
 
@@ -391,7 +391,7 @@ pub fn plan(file: &Path, dir: &Path) -> Result<Planned, SweepError> {
         });
     }
     let write = |path: PathBuf, text: &str| -> Result<(), SweepError> {
-        Ok(crate::output::write_file(&path, text.as_bytes())?)
+        Ok(crate::io::output::write_file(&path, text.as_bytes())?)
     };
     std::fs::create_dir_all(folder.runs()).map_err(|source| SweepError::Io { file: folder.runs(), source })?;
     let base_text = base_text(&base, file)?;

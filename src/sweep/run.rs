@@ -7,11 +7,11 @@ use std::path::Path;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use super::{ManifestEntry, RunRecord, RunResult, SweepDir, SweepError};
-use crate::model::Model;
-use crate::output::Staging;
+use crate::io::output::Staging;
 use crate::scenario::{Scenario, ScenarioFile};
 use crate::sim::Outcome;
-use crate::summary::Summary;
+use crate::sim::model::Model;
+use crate::sim::summary::Summary;
 
 /// Which runs of the manifest a process takes: run i belongs to shard i mod `count`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -103,7 +103,7 @@ fn execute(dir: &SweepDir, base: &Scenario, entry: &ManifestEntry, program: &str
         urdf_hash: entry.urdf_hash.clone(),
         program_hash: program.to_string(),
     };
-    let attempt = crate::guard::catch(|| {
+    let attempt = crate::io::guard::catch(|| {
         let scenario = scenario_of(base, entry)?;
         let mut source = ScenarioFile { file: dir.base(), scenario };
         source.scenario.robot.urdf = Some(dir.urdf());
@@ -119,8 +119,8 @@ fn execute(dir: &SweepDir, base: &Scenario, entry: &ManifestEntry, program: &str
         let summary = Summary::of(&model, &run);
         Ok::<_, String>((
             summary,
-            crate::report::events_csv(&run),
-            crate::report::timeseries_csv(&model, &run),
+            crate::sim::outputs::events_csv(&run),
+            crate::sim::outputs::timeseries_csv(&model, &run),
             run.outcome,
         ))
     });

@@ -52,17 +52,17 @@ pub const TABLE_2: [[f64; 7]; 8] = [
 ];
 
 /// The model of a shipped scenario, with `--set` overrides.
-pub fn scenario_model(name: &str, overrides: &[&str]) -> dacr::model::Model {
+pub fn scenario_model(name: &str, overrides: &[&str]) -> dacr::sim::model::Model {
     let sets: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
     let file = dacr::scenario::Scenario::load(&repo_path(&format!("scenarios/{name}")), &sets)
         .unwrap_or_else(|e| panic!("scenarios/{name} loads: {e}"));
-    dacr::model::Model::build(&file).unwrap_or_else(|e| panic!("scenarios/{name} builds: {e}"))
+    dacr::sim::model::Model::build(&file).unwrap_or_else(|e| panic!("scenarios/{name} builds: {e}"))
 }
 
 /// Runs a model and summarises it.
-pub fn run_and_summarise(model: &dacr::model::Model) -> (dacr::sim::Run, dacr::summary::Summary) {
+pub fn run_and_summarise(model: &dacr::sim::model::Model) -> (dacr::sim::Run, dacr::sim::summary::Summary) {
     let run = dacr::sim::run(model, &mut |_| {});
-    let summary = dacr::summary::Summary::of(model, &run);
+    let summary = dacr::sim::summary::Summary::of(model, &run);
     (run, summary)
 }
 

@@ -16,9 +16,9 @@
 use rapier3d::prelude::*;
 use rapier3d_urdf::{UrdfLoaderOptions, UrdfMultibodyOptions, UrdfRobot};
 
-use crate::model::Model;
 use crate::robot::{JointKind, Pose};
 use crate::scenario::Mode;
+use crate::sim::model::Model;
 
 /// Gain of the velocity servos, 1/s: the motor removes dt·G / (1 + dt·G) of the velocity
 /// error per physics step (99.5 % at 10 ms), and gravity leaves a creep of g / G (about

@@ -9,8 +9,8 @@
 
 use std::f64::consts::PI;
 
-use crate::ik::ArmGeometry;
 use crate::robot::Arm;
+use crate::robot::ik::ArmGeometry;
 use crate::scenario::Curve;
 
 /// The desired joints and rates at one instant, in column order.

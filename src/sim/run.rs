@@ -7,11 +7,11 @@
 //! physics measured. A failure (the physics diverging, the controller unable to
 //! solve) ends the run but keeps every sample taken so far.
 
-use crate::controller::{self, ControlStep};
-use crate::kinematics::head_poses;
-use crate::model::Model;
-use crate::monitor::{Monitor, MonitorReport};
-use crate::plant::{Plant, PlantError};
+use crate::robot::kinematics::head_poses;
+use crate::sim::controller::{self, ControlStep};
+use crate::sim::model::Model;
+use crate::sim::monitor::{Monitor, MonitorReport};
+use crate::sim::plant::{Plant, PlantError};
 
 /// What the loop recorded at one control step.
 #[derive(Clone, Debug, PartialEq)]
@@ -79,7 +79,7 @@ pub fn run(model: &Model, progress: &mut dyn FnMut(usize)) -> Run {
         t: 0.0,
     };
     // a panic in the physics or the geometry ends the run like any failure
-    let outcome = match crate::guard::catch(|| state.go(model, progress)) {
+    let outcome = match crate::io::guard::catch(|| state.go(model, progress)) {
         Ok(outcome) => outcome,
         Err(message) => Outcome::Failed {
             step: state.samples.len(),

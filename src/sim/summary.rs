@@ -7,10 +7,10 @@ use std::collections::BTreeMap;
 
 use serde::Serialize;
 
-use crate::model::Model;
-use crate::monitor::EventKind;
 use crate::robot::JointKind;
 use crate::scenario::{JacobianAt, Mode, NullSpace};
+use crate::sim::model::Model;
+use crate::sim::monitor::EventKind;
 use crate::sim::{Outcome, Run};
 
 /// |e_p| below which the relative position counts as converged, m.

@@ -17,12 +17,12 @@
 
 use rapier3d::na::{DVector, Vector6};
 
-use crate::kinematics::{Kinematics, RelativePose};
-use crate::model::Model;
-use crate::plant::{Command, JointState};
-use crate::pseudo_inverse::{PseudoInverseError, damped_pseudo_inverse};
+use crate::robot::kinematics::{Kinematics, RelativePose};
+use crate::robot::pseudo_inverse::{PseudoInverseError, damped_pseudo_inverse};
 use crate::scenario::{JacobianAt, NullSpace};
-use crate::trajectory::JointTarget;
+use crate::sim::model::Model;
+use crate::sim::plant::{Command, JointState};
+use crate::sim::trajectory::JointTarget;
 
 /// The command and what the controller saw on the way to it.
 #[derive(Clone, Debug)]

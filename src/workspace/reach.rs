@@ -21,7 +21,7 @@ use std::f64::consts::{PI, TAU};
 
 use rapier3d::na::Vector3;
 
-use crate::ik::{ArmGeometry, NotYawPitchBoom};
+use crate::robot::ik::{ArmGeometry, NotYawPitchBoom};
 use crate::robot::{Arm, JointKind, Robot};
 
 /// Why an arm's reachable set cannot be computed.
@@ -276,7 +276,7 @@ pub fn intersection(a: &[[f64; 2]], b: &[[f64; 2]]) -> Vec<[f64; 2]> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::random::Xoshiro256PlusPlus;
+    use crate::io::random::Xoshiro256PlusPlus;
     use crate::robot::RobotNames;
     use std::path::Path;
 
@@ -295,13 +295,13 @@ mod tests {
             q[1] = -std::f64::consts::FRAC_PI_2 * rng.next_f64();
             q[2] = std::f64::consts::FRAC_PI_3 * rng.next_f64();
             q[3] = 4.08 + 0.8 * rng.next_f64();
-            let p = crate::kinematics::head_poses(&robot, &q)[0].translation.vector;
+            let p = crate::robot::kinematics::head_poses(&robot, &q)[0].translation.vector;
             assert!(reach.contains([p.x, p.y, p.z]), "{q:?}");
         }
         // a boom of 5 m is too long, a pitch of −0.1 too low, a yaw of 0.2 too far out
         for (yaw, pitch, boom) in [(-0.5, 0.5, 5.0), (-0.5, -0.1, 4.5), (0.2, 0.5, 4.5)] {
             q[1..4].copy_from_slice(&[yaw, pitch, boom]);
-            let p = crate::kinematics::head_poses(&robot, &q)[0].translation.vector;
+            let p = crate::robot::kinematics::head_poses(&robot, &q)[0].translation.vector;
             assert!(!reach.contains([p.x, p.y, p.z]), "{q:?}");
         }
     }

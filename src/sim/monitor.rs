@@ -17,9 +17,9 @@ use rapier3d::math::{Pose, Vector};
 use rapier3d::parry::query::{self, ShapeCastOptions};
 use rapier3d::parry::shape::{Ball, Capsule, Cuboid, Cylinder, SharedShape};
 
-use crate::laneway::{self, Surface};
-use crate::model::Model;
 use crate::robot::{Arm, Geometry, Robot};
+use crate::sim::laneway::{self, Surface};
+use crate::sim::model::Model;
 
 /// What an episode of nearness was.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -532,12 +532,12 @@ mod tests {
     use std::path::Path;
 
     fn robot() -> Robot {
-        Robot::from_urdf_str(include_str!("../urdf/dacr.urdf"), Path::new("urdf/dacr.urdf"), &RobotNames::default())
+        Robot::from_urdf_str(include_str!("../../urdf/dacr.urdf"), Path::new("urdf/dacr.urdf"), &RobotNames::default())
             .unwrap()
     }
 
     fn poses(robot: &Robot, q: &[f64]) -> Vec<Pose> {
-        crate::kinematics::link_poses(robot, q).iter().map(pose_to_f32).collect()
+        crate::robot::kinematics::link_poses(robot, q).iter().map(pose_to_f32).collect()
     }
 
     #[test]

@@ -12,7 +12,7 @@ use rapier3d::na::{Matrix6xX, Rotation3, Translation3, Unit, UnitQuaternion, Vec
 
 use wide::f64x2;
 
-use crate::chain::{Frame, Step, rotation_about};
+use crate::robot::chain::{Frame, Step, rotation_about};
 use crate::robot::{Arm, JointKind, Pose, Robot};
 
 /// One joint coordinate's motion of the child frame, in the joint frame.
@@ -213,7 +213,7 @@ mod tests {
     use std::path::Path;
 
     fn robot() -> Robot {
-        Robot::from_urdf_str(include_str!("../urdf/dacr.urdf"), Path::new("urdf/dacr.urdf"), &RobotNames::default())
+        Robot::from_urdf_str(include_str!("../../urdf/dacr.urdf"), Path::new("urdf/dacr.urdf"), &RobotNames::default())
             .unwrap()
     }
 

@@ -4,7 +4,7 @@
 
 use std::path::Path;
 
-use crate::error::RobotError;
+use crate::io::error::RobotError;
 use crate::na::{Matrix3, SymmetricEigen};
 
 /// Largest link mass accepted, kg. The physics runs in single precision. Far beyond any

@@ -26,12 +26,12 @@
 
 use rayon::prelude::*;
 
-use crate::batch_fk::{HeadBatch, Kernel, LANES, Lanes, vectorised};
-use crate::error::ScenarioError;
-use crate::random::Xoshiro256PlusPlus;
-use crate::reach::{RailFrame, Reach, ReachError, intersection, swept, union};
+use crate::io::error::ScenarioError;
+use crate::io::random::Xoshiro256PlusPlus;
+use crate::robot::batch_fk::{HeadBatch, Kernel, LANES, Lanes, vectorised};
 use crate::robot::{Arm, JointKind, Robot};
 use crate::scenario::ScenarioFile;
+use crate::workspace::reach::{RailFrame, Reach, ReachError, intersection, swept, union};
 
 /// Configurations per chunk of the Monte Carlo stream.
 pub const CHUNK: u64 = 1 << 16;
@@ -274,9 +274,9 @@ impl Workspace {
     }
 }
 
-/// A scenario's robot with its limit overrides (see `model::load_robot`).
+/// A scenario's robot with its limit overrides (see `scenario::load_robot`).
 pub fn scenario_robot(source: &ScenarioFile) -> Result<Robot, ScenarioError> {
-    crate::model::load_robot(source).map(|(robot, _)| robot)
+    crate::scenario::load_robot(source).map(|(robot, _)| robot)
 }
 
 /// Checks the request and the joint ranges it will sample.

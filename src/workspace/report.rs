@@ -5,10 +5,10 @@ use std::fmt::Write as _;
 
 use serde::Serialize;
 
-use crate::output::Staging;
-use crate::plot::{Panel, PlotError, Series, panels_svg};
-use crate::report::ReportError;
-use crate::section::{Arch, Coverage, HeadSize, Rectangle, SectionFit};
+use crate::io::output::ReportError;
+use crate::io::output::Staging;
+use crate::io::plot::{Panel, PlotError, Series, panels_svg};
+use crate::workspace::section::{Arch, Coverage, HeadSize, Rectangle, SectionFit};
 use crate::workspace::{Location, ModeResult, SetVolumes, Workspace, WorkspaceMode, round_sig};
 
 /// The paper's single-arm mode-2 / mode-1 volume ratio ("174.2 % larger", Sec. 5.2).

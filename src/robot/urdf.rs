@@ -1,214 +1,17 @@
-//! URDF ⇒ `Robot`: the kinematic tree of a dual-arm cutting robot, checked and indexed once.
-//!
-//! The user names the rail joint and the two tip links (the cutter heads); any URDF
-//! of that shape is accepted: a prismatic rail carrying two serial chains of
-//! revolute, continuous, prismatic and fixed joints. Every number is checked to be
-//! a number where the XML has it (so an error gives its line and column), finite and
-//! within what the single-precision physics holds, every limit ordered, every moving
-//! link to have a positive mass and a physical inertia. After `Robot::load` succeeds nothing downstream can fail on the
-//! robot's description.
-//!
-//! Degrees of freedom are numbered once, as the columns of every Jacobian: the
-//! joints shared by both chains from the root outwards (for the DACR: the rail),
-//! then the left arm's joints from the rail outwards, then the right arm's.
+//! URDF text ⇒ `Robot`: parsed by urdf-rs after the document checks, then every link,
+//! joint, limit, inertial and collision shape checked and indexed, the two chains found
+//! from the rail to the named tips and compiled for forward kinematics.
 
 use std::path::{Path, PathBuf};
 
-use rapier3d::na::{Matrix3, SymmetricEigen, Translation3, Unit, UnitQuaternion, Vector3};
+use rapier3d::na::{Matrix3, SymmetricEigen, Unit, Vector3};
 use rapier3d_urdf::urdf_rs;
-use serde::{Deserialize, Serialize};
 
-use crate::chain::Chains;
-use crate::error::{LineRef, RobotError};
-use crate::urdf_document::DocumentCheck;
-
-/// A rigid transform in f64; all kinematics is done in f64.
-pub type Pose = rapier3d::na::IsometryMatrix3<f64>;
-
-/// The two arms. `Arm::Left` has its yaw joint at +y.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
-pub enum Arm {
-    Left,
-    Right,
-}
-
-impl Arm {
-    /// Both arms, left first (the order of every `[_; 2]` in this crate).
-    pub const BOTH: [Arm; 2] = [Arm::Left, Arm::Right];
-
-    /// 0 for the left arm, 1 for the right.
-    pub fn index(self) -> usize {
-        self as usize
-    }
-
-    /// "left" or "right".
-    pub fn name(self) -> &'static str {
-        match self {
-            Arm::Left => "left",
-            Arm::Right => "right",
-        }
-    }
-}
-
-/// The names that tie a URDF to the DACR shape.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct RobotNames {
-    /// The prismatic joint that carries both arms (default: `rail`).
-    pub rail: String,
-    /// The left cutter-head link (default: `left_cutter`).
-    pub left_tip: String,
-    /// The right cutter-head link (default: `right_cutter`).
-    pub right_tip: String,
-}
-
-impl Default for RobotNames {
-    fn default() -> Self {
-        RobotNames { rail: "rail".into(), left_tip: "left_cutter".into(), right_tip: "right_cutter".into() }
-    }
-}
-
-/// How a joint moves its child.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum JointKind {
-    Fixed,
-    /// Rotation about the axis; `continuous` joints are revolute with infinite limits.
-    Revolute,
-    /// Translation along the axis.
-    Prismatic,
-}
-
-/// Position, effort and velocity limits of a movable joint (SI units; rad for angles).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Limits {
-    pub lower: f64,
-    pub upper: f64,
-    /// N or N·m.
-    pub effort: f64,
-    /// m/s or rad/s.
-    pub velocity: f64,
-}
-
-impl Limits {
-    /// Whether `value` lies in [lower, upper].
-    pub fn contains(&self, value: f64) -> bool {
-        value >= self.lower && value <= self.upper
-    }
-}
-
-/// One joint of the tree.
-#[derive(Clone, Debug)]
-pub struct Joint {
-    pub name: String,
-    pub kind: JointKind,
-    /// Index of the parent link in `Robot::links`.
-    pub parent: usize,
-    /// Index of the child link in `Robot::links`.
-    pub child: usize,
-    /// Child joint frame in the parent link's frame, at zero joint coordinate.
-    pub origin: Pose,
-    /// Unit axis in the joint frame.
-    pub axis: Unit<Vector3<f64>>,
-    /// Limits; `None` for fixed joints.
-    pub limits: Option<Limits>,
-    /// Viscous damping from `<dynamics damping>` (N·s/m or N·m·s/rad).
-    pub damping: f64,
-    /// Coulomb friction from `<dynamics friction>` (N or N·m).
-    pub friction: f64,
-    /// Column of this joint in the joint vector; `None` for fixed joints.
-    pub dof: Option<usize>,
-}
-
-/// Mass properties of a link, in the link frame.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Inertial {
-    /// kg.
-    pub mass: f64,
-    /// Centre of mass in the link frame, m.
-    pub center: Vector3<f64>,
-    /// Inertia tensor about the centre of mass, in link axes, kg·m².
-    pub inertia: Matrix3<f64>,
-}
-
-/// A collision primitive, as the URDF gives it.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Geometry {
-    /// Full side lengths, m.
-    Box {
-        size: Vector3<f64>,
-    },
-    /// Along the local z axis.
-    Cylinder {
-        radius: f64,
-        length: f64,
-    },
-    /// Along the local z axis; `length` is that of the cylindrical part.
-    Capsule {
-        radius: f64,
-        length: f64,
-    },
-    Sphere {
-        radius: f64,
-    },
-}
-
-/// One `<collision>` element.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct CollisionShape {
-    /// Shape frame in the link frame.
-    pub origin: Pose,
-    pub geometry: Geometry,
-}
-
-/// One link of the tree.
-#[derive(Clone, Debug)]
-pub struct Link {
-    pub name: String,
-    /// Index of the joint whose child this link is; `None` for the root.
-    pub parent_joint: Option<usize>,
-    /// `None` for a link without mass (allowed only where nothing moves it).
-    pub inertial: Option<Inertial>,
-    pub collisions: Vec<CollisionShape>,
-    /// The arm this link belongs to (below that arm's first own joint), if any.
-    pub arm: Option<Arm>,
-}
-
-/// A degree of freedom: one movable joint on one of the two chains.
-#[derive(Clone, Debug)]
-pub struct Dof {
-    pub name: String,
-    /// Index in `Robot::joints`.
-    pub joint: usize,
-    pub kind: JointKind,
-    pub limits: Limits,
-    /// The arm whose own joint this is; `None` for joints shared by both (the rail).
-    pub arm: Option<Arm>,
-}
-
-/// A dual-arm cutting robot: the immutable kinematic description.
-#[derive(Clone, Debug)]
-pub struct Robot {
-    /// `<robot name>`.
-    pub name: String,
-    /// The URDF it was read from.
-    pub file: PathBuf,
-    /// Links in tree order: every parent before its children; `links[0]` is the root.
-    pub links: Vec<Link>,
-    /// Joints in the order of their child links: `joints[i].child == i + 1`.
-    pub joints: Vec<Joint>,
-    /// Degrees of freedom in column order.
-    pub dofs: Vec<Dof>,
-    /// The rail's column in `dofs`.
-    pub rail: usize,
-    /// The two tip links (cutter heads), indices in `links`, left first.
-    pub tips: [usize; 2],
-    /// Each arm's columns from the root to its tip (shared ones included).
-    pub chain_dofs: [Vec<usize>; 2],
-    /// Both chains compiled for forward kinematics.
-    pub(crate) chains: Chains,
-    /// The parsed URDF, for building the physics from it.
-    pub(crate) urdf: urdf_rs::Robot,
-}
+use crate::io::error::{LineRef, RobotError};
+use crate::robot::chain::Chains;
+use crate::robot::description::Robot;
+use crate::robot::tree::*;
+use crate::robot::urdf_document::DocumentCheck;
 
 impl Robot {
     /// Reads and checks a URDF file.
@@ -227,73 +30,6 @@ impl Robot {
     /// Builds the robot from an already parsed URDF; `text` (its source) gives line numbers.
     pub fn from_urdf(urdf: &urdf_rs::Robot, text: &str, file: &Path, names: &RobotNames) -> Result<Robot, RobotError> {
         Builder { urdf, text, file, names }.build()
-    }
-
-    /// Number of degrees of freedom (columns of the Jacobians).
-    pub fn ndofs(&self) -> usize {
-        self.dofs.len()
-    }
-
-    /// The arm's own columns (without the shared ones), from the rail outwards.
-    pub fn arm_dofs(&self, arm: Arm) -> impl Iterator<Item = usize> + '_ {
-        self.dofs.iter().enumerate().filter(move |(_, d)| d.arm == Some(arm)).map(|(i, _)| i)
-    }
-
-    /// Index of the link named `name`.
-    pub fn link_index(&self, name: &str) -> Option<usize> {
-        self.links.iter().position(|l| l.name == name)
-    }
-
-    /// Column of the movable joint named `name`.
-    pub fn dof_index(&self, name: &str) -> Option<usize> {
-        self.dofs.iter().position(|d| d.name == name)
-    }
-
-    /// The first joint value outside its limits, if any.
-    pub fn check_limits(&self, q: &[f64]) -> Result<(), crate::error::OutOfLimits> {
-        for (dof, &value) in self.dofs.iter().zip(q) {
-            if !dof.limits.contains(value) {
-                return Err(crate::error::OutOfLimits {
-                    joint: dof.name.clone(),
-                    value,
-                    lower: dof.limits.lower,
-                    upper: dof.limits.upper,
-                });
-            }
-        }
-        Ok(())
-    }
-
-    /// This robot with the position limits of some joints replaced; a bound that is
-    /// `None` is lifted (±∞). An error names the joint that does not exist or the range
-    /// that is inverted.
-    pub fn with_position_limits(
-        &self,
-        overrides: &[(String, Option<f64>, Option<f64>)],
-    ) -> Result<Robot, crate::error::LimitOverrideError> {
-        let mut robot = self.clone();
-        for (name, lower, upper) in overrides {
-            let d = robot.dof_index(name).ok_or_else(|| crate::error::LimitOverrideError::UnknownJoint {
-                name: name.clone(),
-                known: self.dof_names(),
-            })?;
-            let lower = lower.unwrap_or(f64::NEG_INFINITY);
-            let upper = upper.unwrap_or(f64::INFINITY);
-            if lower > upper {
-                return Err(crate::error::LimitOverrideError::Inverted { name: name.clone(), lower, upper });
-            }
-            let dof = &mut robot.dofs[d];
-            dof.limits.lower = lower;
-            dof.limits.upper = upper;
-            let limits = dof.limits;
-            robot.joints[dof.joint].limits = Some(limits);
-        }
-        Ok(robot)
-    }
-
-    /// The names of the degrees of freedom, comma-separated, in column order.
-    pub fn dof_names(&self) -> String {
-        self.dofs.iter().map(|d| d.name.as_str()).collect::<Vec<_>>().join(",")
     }
 }
 
@@ -899,12 +635,6 @@ impl Builder<'_> {
     }
 }
 
-/// A URDF `<origin xyz rpy>`: rotation Rz(yaw)·Ry(pitch)·Rx(roll), then translation.
-pub fn pose_from_xyz_rpy(xyz: [f64; 3], rpy: [f64; 3]) -> Pose {
-    let rotation = UnitQuaternion::from_euler_angles(rpy[0], rpy[1], rpy[2]).to_rotation_matrix();
-    Pose::from_parts(Translation3::new(xyz[0], xyz[1], xyz[2]), rotation)
-}
-
 fn joint_type_name(kind: &urdf_rs::JointType) -> &'static str {
     match kind {
         urdf_rs::JointType::Revolute => "revolute",
@@ -921,61 +651,11 @@ fn joint_type_name(kind: &urdf_rs::JointType) -> &'static str {
 mod tests {
     use super::*;
 
-    const SHIPPED: &str = include_str!("../urdf/dacr.urdf");
-
-    fn shipped() -> Robot {
-        Robot::from_urdf_str(SHIPPED, Path::new("urdf/dacr.urdf"), &RobotNames::default()).unwrap()
-    }
-
-    #[test]
-    fn shipped_robot_has_the_papers_seven_columns_in_order() {
-        let robot = shipped();
-        assert_eq!(robot.dof_names(), "rail,left_yaw,left_pitch,left_boom,right_yaw,right_pitch,right_boom");
-        assert_eq!(robot.rail, 0);
-        assert_eq!(robot.chain_dofs[0], vec![0, 1, 2, 3]);
-        assert_eq!(robot.chain_dofs[1], vec![0, 4, 5, 6]);
-    }
-
-    #[test]
-    fn links_are_in_tree_order_and_know_their_arm() {
-        let robot = shipped();
-        assert_eq!(robot.links[0].name, "base");
-        for (i, joint) in robot.joints.iter().enumerate() {
-            assert_eq!(joint.child, i + 1, "joint `{}`", joint.name);
-            assert!(joint.parent < joint.child, "joint `{}`: parent after child", joint.name);
-        }
-        let arm_of = |name: &str| robot.links[robot.link_index(name).unwrap()].arm;
-        assert_eq!(arm_of("carriage"), None);
-        assert_eq!(arm_of("left_turret"), Some(Arm::Left));
-        assert_eq!(arm_of("left_cutter"), Some(Arm::Left));
-        assert_eq!(arm_of("right_arm"), Some(Arm::Right));
-    }
-
-    #[test]
-    fn boom_limits_are_the_papers_boom_lengths() {
-        let robot = shipped();
-        let boom = &robot.dofs[robot.dof_index("left_boom").unwrap()];
-        assert_eq!((boom.limits.lower, boom.limits.upper), (4.08, 4.88));
-        let yaw = &robot.dofs[robot.dof_index("right_yaw").unwrap()];
-        assert_eq!((yaw.limits.lower, yaw.limits.upper), (0.0, std::f64::consts::FRAC_PI_2));
-    }
-
     #[test]
     fn element_line_finds_the_named_element_only() {
         let text = "<robot>\n<link name=\"a\"/>\n<joint name=\"a\" type=\"fixed\">\n</joint>\n";
         assert_eq!(element_line(text, "link", "a"), LineRef(Some(2)));
         assert_eq!(element_line(text, "joint", "a"), LineRef(Some(3)));
         assert_eq!(element_line(text, "joint", "b"), LineRef(None));
-    }
-
-    #[test]
-    fn rpy_is_fixed_axis_roll_pitch_yaw() {
-        // yaw of 90 degrees turns x into y
-        let p = pose_from_xyz_rpy([0.0; 3], [0.0, 0.0, std::f64::consts::FRAC_PI_2]);
-        let x = p.rotation * Vector3::x();
-        assert!((x - Vector3::y()).norm() < 1e-15);
-        // pitch of 90 degrees turns z into x
-        let p = pose_from_xyz_rpy([0.0; 3], [0.0, std::f64::consts::FRAC_PI_2, 0.0]);
-        assert!((p.rotation * Vector3::z() - Vector3::x()).norm() < 1e-15);
     }
 }

@@ -4,22 +4,11 @@
 
 use std::fmt::Write as _;
 
-use crate::model::Model;
-use crate::output::{OutputError, Staging};
-use crate::plot::{Panel, PlotError, Series, panels_svg, paths_3d_svg};
+use crate::io::output::{ReportError, Staging};
+use crate::io::plot::{Panel, PlotError, Series, panels_svg, paths_3d_svg};
 use crate::sim::Run;
-use crate::summary::{CONVERGENCE_THRESHOLD_M, Summary};
-
-/// A report that could not be written.
-#[derive(Debug, thiserror::Error)]
-pub enum ReportError {
-    #[error(transparent)]
-    Output(#[from] OutputError),
-    #[error(transparent)]
-    Plot(#[from] PlotError),
-    #[error("summary.json: {0}")]
-    Json(#[from] serde_json::Error),
-}
+use crate::sim::model::Model;
+use crate::sim::summary::{CONVERGENCE_THRESHOLD_M, Summary};
 
 /// Bytes a run's outputs take, roughly, for the disk check before it starts.
 pub fn expected_size(model: &Model) -> usize {
@@ -67,8 +56,8 @@ pub fn events_csv(run: &Run) -> String {
     );
     for e in &run.monitor.events {
         let between = match e.between {
-            crate::monitor::Between::ArmArm => "arm_arm",
-            crate::monitor::Between::ArmWall => "arm_wall",
+            crate::sim::monitor::Between::ArmArm => "arm_arm",
+            crate::sim::monitor::Between::ArmWall => "arm_wall",
         };
         let _ = write!(
             out,

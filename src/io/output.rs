@@ -263,6 +263,17 @@ pub fn write_file(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
     written
 }
 
+/// A report that could not be written.
+#[derive(Debug, thiserror::Error)]
+pub enum ReportError {
+    #[error(transparent)]
+    Output(#[from] OutputError),
+    #[error(transparent)]
+    Plot(#[from] crate::io::plot::PlotError),
+    #[error("summary.json: {0}")]
+    Json(#[from] serde_json::Error),
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

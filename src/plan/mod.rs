@@ -43,13 +43,13 @@ use std::path::Path;
 
 use rapier3d::na::Vector3;
 
-use crate::error::ScenarioError;
-use crate::ik::{ArmGeometry, NotYawPitchBoom};
-use crate::kinematics::head_poses;
-use crate::model::Model;
+use crate::io::error::ScenarioError;
+use crate::robot::ik::{ArmGeometry, NotYawPitchBoom};
+use crate::robot::kinematics::head_poses;
 use crate::robot::{Arm, JointKind, Robot};
 use crate::scenario::{Scenario, ScenarioFile};
-use crate::section::HeadSize;
+use crate::sim::model::Model;
+use crate::workspace::section::HeadSize;
 
 /// The quintic blend's peak rate over its mean rate (ds/du at u = 1/2).
 pub const QUINTIC_PEAK: f64 = 1.875;
@@ -481,7 +481,7 @@ fn solve_all(robot: &Robot, geometry: &[ArmGeometry; 2], way: &[Vec<Waypoint>; 2
             let mut q = vec![0.0; robot.ndofs()];
             for a in 0..2 {
                 let w = &way[a][i];
-                let frame = crate::reach::RailFrame::of(&geometry[a].rail_axis).expect("a horizontal rail");
+                let frame = crate::workspace::reach::RailFrame::of(&geometry[a].rail_axis).expect("a horizontal rail");
                 let p = frame.point(face, w.b, w.z);
                 let joints = geometry[a].solve(&Vector3::new(p[0], p[1], p[2]), 0.0, yaw_near[a]);
                 yaw_near[a] = joints[0];
@@ -809,7 +809,7 @@ fn scenario_text(
 /// The lowest point of the robot's collision shapes at the zero configuration (the
 /// parts that do not move up or down: rail, platform), m.
 fn lowest_body_point(robot: &Robot) -> f64 {
-    let poses = crate::kinematics::link_poses(robot, &vec![0.0; robot.ndofs()]);
+    let poses = crate::robot::kinematics::link_poses(robot, &vec![0.0; robot.ndofs()]);
     let mut low = f64::INFINITY;
     for (link, pose) in robot.links.iter().zip(&poses) {
         if link.arm.is_some() {

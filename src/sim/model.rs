@@ -7,20 +7,14 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::error::ScenarioError;
-use crate::ik::ArmGeometry;
-use crate::robot::{Arm, Robot, RobotNames};
+use crate::io::error::ScenarioError;
+use crate::robot::ik::ArmGeometry;
+use crate::robot::{Arm, Robot};
 use crate::scenario::{
     ClearanceSpec, Curve, JacobianAt, LanewaySpec, Mode, NullSpace, Scenario, ScenarioFile, SectionShape,
     TrajectorySpec,
 };
-use crate::trajectory::{ArmPath, ArmPlan, Reference, VirtualLinkTurn};
-
-/// The URDF used when a scenario names none: `urdf/dacr.urdf`, built into the program.
-pub const BUILT_IN_URDF: &str = include_str!("../urdf/dacr.urdf");
-
-/// How the built-in URDF is named in messages.
-pub const BUILT_IN_URDF_NAME: &str = "urdf/dacr.urdf (built in)";
+use crate::sim::trajectory::{ArmPath, ArmPlan, Reference, VirtualLinkTurn};
 
 /// Highest control rate accepted, Hz.
 pub const MAX_CONTROL_RATE: f64 = 1000.0;
@@ -85,24 +79,92 @@ pub struct Model {
 impl Model {
     /// Checks a scenario and builds its model.
     pub fn build(source: &ScenarioFile) -> Result<Model, ScenarioError> {
-        let file = &source.file;
         let s = &source.scenario;
-        let invalid = |field: &str, problem: String| ScenarioError::Invalid {
-            file: file.clone(),
-            field: field.to_string(),
-            problem,
-        };
-        let finite = |field: &str, v: f64| {
-            if v.is_finite() { Ok(v) } else { Err(invalid(field, format!("{v} is not a finite number"))) }
-        };
+        let check = Check { file: &source.file };
 
         // the robot, with the scenario's limits
-        let (robot, urdf_text) = load_robot(source)?;
+        let (robot, urdf_text) = crate::scenario::load_robot(source)?;
         let arm_dofs: Vec<usize> =
             robot.dofs.iter().enumerate().filter(|(_, d)| d.arm.is_some()).map(|(i, _)| i).collect();
-        let arm_names = || arm_dofs.iter().map(|&d| robot.dofs[d].name.as_str()).collect::<Vec<_>>().join(",");
 
-        // rates and steps
+        // rates and steps, the mode and the rail, the plan, its duration and start
+        let timing = check.timing(s)?;
+        let (rail_speed, rail_start) = check.rail(s, &robot)?;
+        let offsets = check.start_offsets(s, timing.control_period)?;
+        let (paths, virtual_link) = check.paths(s, &robot, &arm_dofs, timing.control_period)?;
+        let [left_path, right_path] = paths;
+        let own = |arm: Arm| robot.arm_dofs(arm).collect::<Vec<usize>>();
+        let reference = Reference {
+            ndofs: robot.ndofs(),
+            rail: robot.rail,
+            rail_start,
+            rail_speed: if s.mode == Mode::Mode2 { rail_speed } else { 0.0 },
+            arms: [
+                ArmPlan { dofs: own(Arm::Left), start_offset: offsets[0], path: left_path },
+                ArmPlan { dofs: own(Arm::Right), start_offset: offsets[1], path: right_path },
+            ],
+            virtual_link,
+        };
+        let control_steps = check.control_steps(s, &robot, &reference, &timing, rail_speed, rail_start)?;
+        let initial = check.initial(s, &robot, &reference, &arm_dofs, rail_start)?;
+
+        // the controller, the laneway (which must hold the robot where it starts), the clearances
+        let controller = check.controller(s, timing.control_period)?;
+        check.laneway_and_clearances(s, &robot, &initial)?;
+
+        let name = s.name.clone().unwrap_or_else(|| "scenario".into());
+        check_name(&name).map_err(|problem| check.invalid("name", problem))?;
+        let output = s.output.clone().unwrap_or_else(|| Path::new("out").join(&name));
+        Ok(Model {
+            name,
+            file: source.file.clone(),
+            scenario: s.clone(),
+            urdf_text,
+            robot,
+            mode: s.mode,
+            reference,
+            initial,
+            controller,
+            control_period: timing.control_period,
+            physics_step: timing.physics_step,
+            substeps: timing.substeps,
+            control_steps,
+            laneway: s.laneway.clone(),
+            clearance: s.clearance,
+            output,
+        })
+    }
+
+    /// Simulated time, s.
+    pub fn duration(&self) -> f64 {
+        self.control_steps as f64 * self.control_period
+    }
+}
+
+/// The control period, the physics step and how many of them make a period.
+struct Timing {
+    control_period: f64,
+    physics_step: f64,
+    substeps: usize,
+}
+
+/// The checks of `Model::build`, each naming the scenario file and the field.
+struct Check<'a> {
+    file: &'a PathBuf,
+}
+
+impl Check<'_> {
+    fn invalid(&self, field: &str, problem: String) -> ScenarioError {
+        ScenarioError::Invalid { file: self.file.clone(), field: field.to_string(), problem }
+    }
+
+    fn finite(&self, field: &str, v: f64) -> Result<f64, ScenarioError> {
+        if v.is_finite() { Ok(v) } else { Err(self.invalid(field, format!("{v} is not a finite number"))) }
+    }
+
+    /// The control rate and the physics step, which must divide its period.
+    fn timing(&self, s: &Scenario) -> Result<Timing, ScenarioError> {
+        let (invalid, finite) = (|f: &str, p| self.invalid(f, p), |f: &str, v| self.finite(f, v));
         let control_rate = finite("control_rate", s.control_rate)?;
         if control_rate <= 0.0 || control_rate > MAX_CONTROL_RATE {
             return Err(invalid(
@@ -126,8 +188,12 @@ impl Model {
                 ),
             ));
         }
+        Ok(Timing { control_period, physics_step, substeps })
+    }
 
-        // the mode and the rail
+    /// The rail's feed speed (mode 2) and start position.
+    fn rail(&self, s: &Scenario, robot: &Robot) -> Result<(f64, f64), ScenarioError> {
+        let (invalid, finite) = (|f: &str, p| self.invalid(f, p), |f: &str, v| self.finite(f, v));
         let rail_speed = finite("rail_speed", s.rail_speed)?;
         let rail_limits = robot.dofs[robot.rail].limits;
         if s.mode == Mode::Mode2 && (rail_speed < 0.0 || rail_speed > rail_limits.velocity) {
@@ -143,9 +209,12 @@ impl Model {
                 format!("{rail_start} m is outside the rail's range [{}, {}]", rail_limits.lower, rail_limits.upper),
             ));
         }
+        Ok((rail_speed, rail_start))
+    }
 
-        // the plan of each arm
-        let own = |arm: Arm| robot.arm_dofs(arm).collect::<Vec<usize>>();
+    /// Each arm's start offset, s.
+    fn start_offsets(&self, s: &Scenario, control_period: f64) -> Result<[f64; 2], ScenarioError> {
+        let (invalid, finite) = (|f: &str, p| self.invalid(f, p), |f: &str, v| self.finite(f, v));
         let offsets = [s.start_offsets.left, s.start_offsets.right];
         for (arm, offset) in Arm::BOTH.iter().zip(offsets) {
             let field = format!("start_offsets.{}", arm.name());
@@ -161,111 +230,144 @@ impl Model {
                 ));
             }
         }
-        let (paths, virtual_link) = match &s.trajectory {
+        Ok(offsets)
+    }
+
+    /// Each arm's path, and the paper's virtual-link turn if asked for.
+    fn paths(
+        &self,
+        s: &Scenario,
+        robot: &Robot,
+        arm_dofs: &[usize],
+        control_period: f64,
+    ) -> Result<([ArmPath; 2], Option<VirtualLinkTurn>), ScenarioError> {
+        match &s.trajectory {
             TrajectorySpec::JointPoints { points, segment_steps, paper_virtual_link } => {
-                if points.len() < 2 {
-                    return Err(invalid("trajectory.points", format!("{} points; give at least 2", points.len())));
-                }
-                if segment_steps.len() + 1 != points.len() {
+                let paths = self.joint_point_paths(robot, arm_dofs, points, segment_steps, control_period)?;
+                let virtual_link = if *paper_virtual_link { Some(self.virtual_link_turn(robot)?) } else { None };
+                Ok((paths, virtual_link))
+            }
+            TrajectorySpec::Cartesian { left, right } => {
+                Ok((self.cartesian_paths(robot, [left, right], control_period)?, None))
+            }
+        }
+    }
+
+    /// Quintic paths through joint points, checked point by point.
+    fn joint_point_paths(
+        &self,
+        robot: &Robot,
+        arm_dofs: &[usize],
+        points: &[Vec<f64>],
+        segment_steps: &[u32],
+        control_period: f64,
+    ) -> Result<[ArmPath; 2], ScenarioError> {
+        let invalid = |f: &str, p| self.invalid(f, p);
+        let arm_names = || arm_dofs.iter().map(|&d| robot.dofs[d].name.as_str()).collect::<Vec<_>>().join(",");
+        let own = |arm: Arm| robot.arm_dofs(arm).collect::<Vec<usize>>();
+        if points.len() < 2 {
+            return Err(invalid("trajectory.points", format!("{} points; give at least 2", points.len())));
+        }
+        if segment_steps.len() + 1 != points.len() {
+            return Err(invalid(
+                "trajectory.segment_steps",
+                format!(
+                    "{} segments for {} points; give one step count per segment",
+                    segment_steps.len(),
+                    points.len()
+                ),
+            ));
+        }
+        if let Some(k) = segment_steps.iter().position(|&n| n == 0) {
+            return Err(invalid(
+                &format!("trajectory.segment_steps.{k}"),
+                "0 steps; a segment needs at least 1".into(),
+            ));
+        }
+        for (k, point) in points.iter().enumerate() {
+            if point.len() != arm_dofs.len() {
+                return Err(invalid(
+                    &format!("trajectory.points.{k}"),
+                    format!("{} values; give {} ({})", point.len(), arm_dofs.len(), arm_names()),
+                ));
+            }
+            for (&d, &v) in arm_dofs.iter().zip(point) {
+                let dof = &robot.dofs[d];
+                if !dof.limits.contains(v) {
                     return Err(invalid(
-                        "trajectory.segment_steps",
+                        &format!("trajectory.points.{k}"),
                         format!(
-                            "{} segments for {} points; give one step count per segment",
-                            segment_steps.len(),
-                            points.len()
+                            "joint `{}` = {v} is outside its range [{}, {}]; change the point or lift the limit in robot.joint_limits",
+                            dof.name, dof.limits.lower, dof.limits.upper
                         ),
                     ));
                 }
-                if let Some(k) = segment_steps.iter().position(|&n| n == 0) {
-                    return Err(invalid(
-                        &format!("trajectory.segment_steps.{k}"),
-                        "0 steps; a segment needs at least 1".into(),
-                    ));
-                }
-                for (k, point) in points.iter().enumerate() {
-                    if point.len() != arm_dofs.len() {
-                        return Err(invalid(
-                            &format!("trajectory.points.{k}"),
-                            format!("{} values; give {} ({})", point.len(), arm_dofs.len(), arm_names()),
-                        ));
-                    }
-                    for (&d, &v) in arm_dofs.iter().zip(point) {
-                        let dof = &robot.dofs[d];
-                        if !dof.limits.contains(v) {
-                            return Err(invalid(
-                                &format!("trajectory.points.{k}"),
-                                format!(
-                                    "joint `{}` = {v} is outside its range [{}, {}]; change the point or lift the limit in robot.joint_limits",
-                                    dof.name, dof.limits.lower, dof.limits.upper
-                                ),
-                            ));
-                        }
-                    }
-                }
-                let mut times = vec![0.0];
-                for &n in segment_steps {
-                    times.push(times.last().expect("non-empty") + n as f64 * control_period);
-                }
-                let paths = Arm::BOTH.map(|arm| {
-                    let columns: Vec<usize> =
-                        own(arm).iter().map(|d| arm_dofs.iter().position(|a| a == d).expect("an arm joint")).collect();
-                    ArmPath::Quintic {
-                        times: times.clone(),
-                        points: points.iter().map(|p| columns.iter().map(|&c| p[c]).collect()).collect(),
-                    }
-                });
-                let virtual_link = if *paper_virtual_link {
-                    let geometry = Arm::BOTH.map(|arm| ArmGeometry::of(&robot, arm));
-                    let [Ok(left), Ok(right)] = geometry else {
-                        let e = geometry.into_iter().find_map(Result::err).expect("one failed");
-                        return Err(invalid("trajectory.paper_virtual_link", e.to_string()));
-                    };
-                    let l1 = left.yaw_point.y.abs();
-                    // a heading turning towards the other arm: clockwise seen from above for
-                    // the arm on the +y side
-                    let inward = |g: &ArmGeometry| -g.yaw_point.y.signum() * g.yaw_sign;
-                    Some(VirtualLinkTurn {
-                        yaw_dofs: [left.dofs[0], right.dofs[0]],
-                        signs: [inward(&left), inward(&right)],
-                        l1,
-                    })
-                } else {
-                    None
-                };
-                (paths, virtual_link)
             }
-            TrajectorySpec::Cartesian { left, right } => {
-                let mut paths = Vec::new();
-                for (arm, curve) in Arm::BOTH.iter().zip([left, right]) {
-                    let field = format!("trajectory.{}", arm.name());
-                    check_curve(curve, control_period).map_err(|p| invalid(&field, p))?;
-                    let geometry = ArmGeometry::of(&robot, *arm).map_err(|e| invalid(&field, e.to_string()))?;
-                    let yaw = &robot.dofs[geometry.dofs[0]].limits;
-                    let yaw_near = if yaw.lower.is_finite() && yaw.upper.is_finite() {
-                        0.5 * (yaw.lower + yaw.upper)
-                    } else {
-                        0.0
-                    };
-                    paths.push(ArmPath::Cartesian { curve: curve.clone(), geometry, yaw_near });
-                }
-                let [l, r]: [ArmPath; 2] = paths.try_into().expect("two arms");
-                ([l, r], None)
+        }
+        let mut times = vec![0.0];
+        for &n in segment_steps {
+            times.push(times.last().expect("non-empty") + n as f64 * control_period);
+        }
+        Ok(Arm::BOTH.map(|arm| {
+            let columns: Vec<usize> =
+                own(arm).iter().map(|d| arm_dofs.iter().position(|a| a == d).expect("an arm joint")).collect();
+            ArmPath::Quintic {
+                times: times.clone(),
+                points: points.iter().map(|p| columns.iter().map(|&c| p[c]).collect()).collect(),
             }
-        };
-        let [left_path, right_path] = paths;
-        let reference = Reference {
-            ndofs: robot.ndofs(),
-            rail: robot.rail,
-            rail_start,
-            rail_speed: if s.mode == Mode::Mode2 { rail_speed } else { 0.0 },
-            arms: [
-                ArmPlan { dofs: own(Arm::Left), start_offset: offsets[0], path: left_path },
-                ArmPlan { dofs: own(Arm::Right), start_offset: offsets[1], path: right_path },
-            ],
-            virtual_link,
-        };
+        }))
+    }
 
-        // the duration, a whole number of control periods
+    /// The paper's virtual-link rail (mode 2 by its Eq. 3): the yaw reference turning.
+    fn virtual_link_turn(&self, robot: &Robot) -> Result<VirtualLinkTurn, ScenarioError> {
+        let geometry = Arm::BOTH.map(|arm| ArmGeometry::of(robot, arm));
+        let [Ok(left), Ok(right)] = geometry else {
+            let e = geometry.into_iter().find_map(Result::err).expect("one failed");
+            return Err(self.invalid("trajectory.paper_virtual_link", e.to_string()));
+        };
+        let l1 = left.yaw_point.y.abs();
+        // a heading turning towards the other arm: clockwise seen from above for
+        // the arm on the +y side
+        let inward = |g: &ArmGeometry| -g.yaw_point.y.signum() * g.yaw_sign;
+        Ok(VirtualLinkTurn { yaw_dofs: [left.dofs[0], right.dofs[0]], signs: [inward(&left), inward(&right)], l1 })
+    }
+
+    /// Cartesian curves, one per arm, solved by closed-form IK as the run goes.
+    fn cartesian_paths(
+        &self,
+        robot: &Robot,
+        curves: [&Curve; 2],
+        control_period: f64,
+    ) -> Result<[ArmPath; 2], ScenarioError> {
+        let invalid = |f: &str, p| self.invalid(f, p);
+        let mut paths = Vec::new();
+        for (arm, curve) in Arm::BOTH.iter().zip(curves) {
+            let field = format!("trajectory.{}", arm.name());
+            check_curve(curve, control_period).map_err(|p| invalid(&field, p))?;
+            let geometry = ArmGeometry::of(robot, *arm).map_err(|e| invalid(&field, e.to_string()))?;
+            let yaw = &robot.dofs[geometry.dofs[0]].limits;
+            let yaw_near =
+                if yaw.lower.is_finite() && yaw.upper.is_finite() { 0.5 * (yaw.lower + yaw.upper) } else { 0.0 };
+            paths.push(ArmPath::Cartesian { curve: curve.clone(), geometry, yaw_near });
+        }
+        let [l, r]: [ArmPath; 2] = paths.try_into().expect("two arms");
+        Ok([l, r])
+    }
+
+    /// The run's length in control steps, a whole number of periods, within the rail's
+    /// travel and the joints' ranges.
+    fn control_steps(
+        &self,
+        s: &Scenario,
+        robot: &Robot,
+        reference: &Reference,
+        timing: &Timing,
+        rail_speed: f64,
+        rail_start: f64,
+    ) -> Result<usize, ScenarioError> {
+        let (invalid, finite) = (|f: &str, p| self.invalid(f, p), |f: &str, v| self.finite(f, v));
+        let Timing { control_period, physics_step, substeps } = *timing;
+        let rail_limits = robot.dofs[robot.rail].limits;
         let duration = match s.duration {
             Some(d) => finite("duration", d)?,
             None => reference.duration(),
@@ -311,11 +413,23 @@ impl Model {
                 ));
             }
         }
-        if let Some(point) = first_unreachable(&reference, &robot, control_period, control_steps) {
+        if let Some(point) = first_unreachable(reference, robot, control_period, control_steps) {
             return Err(invalid("trajectory", point));
         }
+        Ok(control_steps)
+    }
 
-        // where the physics starts
+    /// Where the physics starts: the plan's first point, or `initial.joints`.
+    fn initial(
+        &self,
+        s: &Scenario,
+        robot: &Robot,
+        reference: &Reference,
+        arm_dofs: &[usize],
+        rail_start: f64,
+    ) -> Result<Vec<f64>, ScenarioError> {
+        let invalid = |f: &str, p| self.invalid(f, p);
+        let arm_names = || arm_dofs.iter().map(|&d| robot.dofs[d].name.as_str()).collect::<Vec<_>>().join(",");
         let mut initial = reference.at(0.0).q;
         if let Some(joints) = &s.initial.joints {
             if joints.len() != arm_dofs.len() {
@@ -339,8 +453,13 @@ impl Model {
             }
         }
         initial[robot.rail] = rail_start;
+        Ok(initial)
+    }
 
-        // the controller
+    /// The controller's gains, null-space gain and damping.
+    fn controller(&self, s: &Scenario, control_period: f64) -> Result<ControllerParams, ScenarioError> {
+        let (invalid, finite) = (|f: &str, p| self.invalid(f, p), |f: &str, v| self.finite(f, v));
+        let control_rate = s.control_rate;
         let c = &s.controller;
         if c.gains.len() != 6 {
             return Err(invalid(
@@ -374,13 +493,17 @@ impl Model {
         if damping < 0.0 {
             return Err(invalid("controller.damping", format!("{damping}; λ must not be negative")));
         }
+        Ok(ControllerParams { gains, null_space: c.null_space, null_space_gain, damping, jacobian_at: c.jacobian_at })
+    }
 
-        // the laneway, which must hold the robot where it starts, and the clearances
+    /// The laneway, which must hold the robot where it starts, and the clearances.
+    fn laneway_and_clearances(&self, s: &Scenario, robot: &Robot, initial: &[f64]) -> Result<(), ScenarioError> {
+        let (invalid, finite) = (|f: &str, p| self.invalid(f, p), |f: &str, v| self.finite(f, v));
         if let Some(l) = &s.laneway {
             check_laneway(l).map_err(|(field, problem)| invalid(&format!("laneway.{field}"), problem))?;
-            let poses = crate::kinematics::link_poses(&robot, &initial);
+            let poses = crate::robot::kinematics::link_poses(robot, initial);
             if let Some((link, surface, depth)) =
-                crate::laneway::start_intrusion(&crate::laneway::surfaces(l), &robot, &poses)
+                crate::sim::laneway::start_intrusion(&crate::sim::laneway::surfaces(l), robot, &poses)
             {
                 return Err(invalid(
                     "laneway",
@@ -396,67 +519,8 @@ impl Model {
                 return Err(invalid(field, format!("{v} m; a clearance must not be negative")));
             }
         }
-
-        let name = s.name.clone().unwrap_or_else(|| "scenario".into());
-        check_name(&name).map_err(|problem| invalid("name", problem))?;
-        let output = s.output.clone().unwrap_or_else(|| Path::new("out").join(&name));
-        Ok(Model {
-            name,
-            file: file.clone(),
-            scenario: s.clone(),
-            urdf_text,
-            robot,
-            mode: s.mode,
-            reference,
-            initial,
-            controller: ControllerParams {
-                gains,
-                null_space: c.null_space,
-                null_space_gain,
-                damping,
-                jacobian_at: c.jacobian_at,
-            },
-            control_period,
-            physics_step,
-            substeps,
-            control_steps,
-            laneway: s.laneway.clone(),
-            clearance: s.clearance,
-            output,
-        })
+        Ok(())
     }
-
-    /// Simulated time, s.
-    pub fn duration(&self) -> f64 {
-        self.control_steps as f64 * self.control_period
-    }
-}
-
-/// A scenario's robot, with its limit overrides applied, and the URDF text it was read
-/// from. Only the robot is checked here (`Model::build` checks the rest), so that a
-/// workspace study may narrow a joint range that the scenario's own path would leave.
-pub fn load_robot(source: &ScenarioFile) -> Result<(Robot, String), ScenarioError> {
-    let (file, spec) = (&source.file, &source.scenario.robot);
-    let names =
-        RobotNames { rail: spec.rail.clone(), left_tip: spec.left_tip.clone(), right_tip: spec.right_tip.clone() };
-    let robot_error = |source| ScenarioError::Robot { file: file.clone(), source: Box::new(source) };
-    let (urdf_text, urdf_path) = match &spec.urdf {
-        Some(path) => (
-            std::fs::read_to_string(path)
-                .map_err(|source| robot_error(crate::error::RobotError::Io { file: path.clone(), source }))?,
-            path.clone(),
-        ),
-        None => (BUILT_IN_URDF.to_string(), PathBuf::from(BUILT_IN_URDF_NAME)),
-    };
-    let robot = Robot::from_urdf_str(&urdf_text, &urdf_path, &names).map_err(robot_error)?;
-    let overrides: Vec<(String, Option<f64>, Option<f64>)> =
-        spec.joint_limits.iter().map(|(name, r)| (name.clone(), r.lower, r.upper)).collect();
-    let robot = robot.with_position_limits(&overrides).map_err(|e| ScenarioError::Invalid {
-        file: file.clone(),
-        field: "robot.joint_limits".into(),
-        problem: e.to_string(),
-    })?;
-    Ok((robot, urdf_text))
 }
 
 /// The first control instant at which the plan leaves a joint's range (Cartesian paths

@@ -11,7 +11,7 @@ use std::f64::consts::PI;
 
 use rapier3d::na::Vector3;
 
-use crate::kinematics::Kinematics;
+use crate::robot::kinematics::Kinematics;
 use crate::robot::{Arm, JointKind, Robot};
 
 /// Why an arm has no closed-form inverse kinematics.
@@ -126,7 +126,7 @@ impl ArmGeometry {
             q[self.dofs[0]] = *yaw;
             q[self.dofs[1]] = *pitch;
             q[self.dofs[2]] = 3.0 + k as f64;
-            let head = crate::kinematics::head_poses(robot, &q)[arm.index()].translation.vector;
+            let head = crate::robot::kinematics::head_poses(robot, &q)[arm.index()].translation.vector;
             let solved = self.solve(&head, *rail, *yaw);
             let expected = [*yaw, *pitch, q[self.dofs[2]]];
             if solved.iter().zip(expected).any(|(a, b)| (a - b).abs() > 1e-9) {
@@ -144,7 +144,7 @@ mod tests {
     use std::path::Path;
 
     fn robot() -> Robot {
-        Robot::from_urdf_str(include_str!("../urdf/dacr.urdf"), Path::new("urdf/dacr.urdf"), &RobotNames::default())
+        Robot::from_urdf_str(include_str!("../../urdf/dacr.urdf"), Path::new("urdf/dacr.urdf"), &RobotNames::default())
             .unwrap()
     }
 
@@ -172,7 +172,7 @@ mod tests {
                 q[geometry.dofs[0]] = yaw;
                 q[geometry.dofs[1]] = pitch;
                 q[geometry.dofs[2]] = boom;
-                let head = crate::kinematics::head_poses(&robot, &q)[arm.index()].translation.vector;
+                let head = crate::robot::kinematics::head_poses(&robot, &q)[arm.index()].translation.vector;
                 let solved = geometry.solve(&head, rail, 0.0);
                 for (got, want) in solved.iter().zip([yaw, pitch, boom]) {
                     assert!((got - want).abs() < 1e-12, "{}: {solved:?} vs {:?}", arm.name(), [yaw, pitch, boom]);

@@ -20,7 +20,7 @@
 
 use std::ops::{Add, Mul, Neg, Sub};
 
-use crate::chain::{Lane, Step};
+use crate::robot::chain::{Lane, Step};
 use crate::robot::{JointKind, Robot};
 
 /// Configurations evaluated together: a value in one AVX-512 register (two AVX2 ones,
@@ -394,7 +394,7 @@ impl HeadBatch {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::random::Xoshiro256PlusPlus;
+    use crate::io::random::Xoshiro256PlusPlus;
     use crate::robot::RobotNames;
     use std::path::Path;
 
@@ -444,7 +444,7 @@ mod tests {
                 let q: Vec<Lanes> = (0..robot.ndofs()).map(|d| Lanes(std::array::from_fn(|l| configs[l][d]))).collect();
                 let heads = vectorised(Heads(&batch, &q));
                 for (lane, config) in configs.iter().enumerate() {
-                    let expected = crate::kinematics::head_poses(&robot, config);
+                    let expected = crate::robot::kinematics::head_poses(&robot, config);
                     for arm in 0..2 {
                         let p = expected[arm].translation.vector;
                         for axis in 0..3 {

@@ -1,0 +1,31 @@
+//! `Model` ⇒ `Run` ⇒ outputs: the physics co-simulation of one scenario.
+//!
+//! The scenario is checked once into the immutable `Model` (robot, plan, controller,
+//! laneway, clearances); the loop then owns everything that changes: every control step
+//! the plant (rapier) is read, the reference taken from the trajectory, the controller
+//! (Eq. 10) sets the joint motors, the physics steps with the monitor (parry) checking
+//! every physics step, and a sample is recorded. The `Run` becomes a `Summary` and the
+//! files of the output folder.
+//!
+//! In data-flow order:
+//! - [`model`]: `ScenarioFile` ⇒ `Model`, checked once, then read-only
+//! - [`trajectory`]: the plan ⇒ `Reference` q_d(t), q̇_d(t)
+//! - [`controller`]: (`JointState`, `Reference`) ⇒ `Command` (Eq. 10)
+//! - [`plant`]: `Command` ⇒ rapier joint motors ⇒ `JointState`
+//! - [`laneway`]: `LanewaySpec` ⇒ the rock surfaces as parry shapes
+//! - [`monitor`]: link poses ⇒ arm–arm and arm–wall events and minima
+//! - [`run`]: `Model` ⇒ `Run`, the loop
+//! - [`summary`]: `Run` ⇒ `Summary`, the figures a run is judged by
+//! - [`outputs`]: (`Run`, `Summary`) ⇒ time series, events, summary.json and figures
+
+pub mod controller;
+pub mod laneway;
+pub mod model;
+pub mod monitor;
+pub mod outputs;
+pub mod plant;
+pub mod run;
+pub mod summary;
+pub mod trajectory;
+
+pub use run::{Outcome, Run, Sample, run};

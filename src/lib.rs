@@ -3,21 +3,20 @@
 //! Cutting Robots for a Coal Mine", Actuators 2024, 13, 157.
 //!
 //! Modules in data-flow order (the command line lives in the binary's `commands`):
-
 /// Shared plumbing: errors naming file and place, atomic output folders, plots, the random stream, the panic guard.
 pub mod io;
-/// A laneway section ⇒ a cutting cycle written as a scenario, verified by running it.
-pub mod plan;
 /// URDF ⇒ `Robot` ⇒ kinematics, J_R (Eq. 6), closed-form IK, pseudo-inverse.
 pub mod robot;
 /// RON file (+ `--set`) ⇒ `Scenario`, and the robot it names.
 pub mod scenario;
 /// `Scenario` ⇒ `Model` ⇒ the loop (trajectory, controller, plant, monitor) ⇒ `Run` ⇒ outputs.
 pub mod sim;
-/// Sweep file ⇒ manifest ⇒ runs (in shards) ⇒ merged results and report.
-pub mod sweep;
 /// (Robot, spec) ⇒ the associated workspace (Algorithm 1, exact grids) ⇒ sections ⇒ report.
 pub mod workspace;
+/// A laneway section ⇒ a cutting cycle written as a scenario, verified by running it.
+pub mod plan;
+/// Sweep file ⇒ manifest ⇒ runs (in shards) ⇒ merged results and report.
+pub mod sweep;
 
 pub use io::error::{OutOfLimits, RobotError, ScenarioError};
 pub use robot::kinematics::{Kinematics, RelativePose, head_poses, link_poses};

@@ -9,7 +9,7 @@
 //! - [`guard`]: a panic ⇒ an error message, at the run boundary
 
 pub mod error;
-pub mod guard;
 pub mod output;
 pub mod plot;
 pub mod random;
+pub mod guard;

@@ -19,15 +19,15 @@
 //! - [`ik`]: a head centre ⇒ the arm's joints, in closed form
 //! - [`pseudo_inverse`]: J ⇒ damped pseudo-inverse by SVD, with the singular values
 
-pub mod batch_fk;
+pub mod urdf_document;
+pub mod tree;
 pub(crate) mod chain;
 pub mod description;
-pub mod ik;
-pub mod kinematics;
-pub mod pseudo_inverse;
-pub mod tree;
 pub mod urdf;
-pub mod urdf_document;
+pub mod kinematics;
+pub mod batch_fk;
+pub mod ik;
+pub mod pseudo_inverse;
 
 pub use description::Robot;
 pub use tree::{Arm, CollisionShape, Dof, Geometry, Inertial, Joint, JointKind, Limits, Link, Pose, RobotNames};

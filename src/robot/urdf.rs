@@ -78,6 +78,26 @@ pub(crate) fn element_line(text: &str, tag: &str, name: &str) -> LineRef {
     LineRef(None)
 }
 
+/// The URDF's tree, by URDF link indices.
+struct Tree {
+    /// Each link's parent joint (URDF indices); `None` for the root.
+    parent_joint: Vec<Option<usize>>,
+    /// URDF link indices in tree order, breadth first from the root.
+    order: Vec<usize>,
+    /// Each URDF link's index in tree order.
+    new_index: Vec<usize>,
+}
+
+/// The rail, the tips and the chains between them, by URDF indices.
+struct Arms {
+    rail_old: usize,
+    tips_old: [usize; 2],
+    /// Joints from the root to each tip.
+    chains_old: [Vec<usize>; 2],
+    /// How many joints the two chains share from the root.
+    shared_len: usize,
+}
+
 struct Builder<'a> {
     urdf: &'a urdf_rs::Robot,
     text: &'a str,
@@ -130,8 +150,38 @@ impl Builder<'_> {
 
     fn build(self) -> Result<Robot, RobotError> {
         let urdf = self.urdf;
+        self.check_names()?;
+        let tree = self.tree()?;
+        let arms = self.arms(&tree)?;
+        let (mut joints, joint_new_index) = self.joints(&tree, &arms)?;
+        let (dofs, rail) = self.dofs(&arms, &joint_new_index, &mut joints)?;
+        let links = self.links(&tree, &joint_new_index, &joints, &dofs)?;
 
-        // names are unique
+        // chains compiled for fast forward kinematics
+        let Arms { tips_old, chains_old, shared_len, .. } = arms;
+        let tips = [tree.new_index[tips_old[0]], tree.new_index[tips_old[1]]];
+        let chain_joints: [Vec<&Joint>; 2] =
+            chains_old.map(|c| c.iter().map(|&j| &joints[joint_new_index[j]]).collect());
+        let chain_dofs = chain_joints.clone().map(|c| c.iter().filter_map(|j| j.dof).collect());
+        let chains = Chains::compile([&chain_joints[0], &chain_joints[1]], shared_len);
+
+        Ok(Robot {
+            name: urdf.name.clone(),
+            file: self.file(),
+            links,
+            joints,
+            dofs,
+            rail,
+            tips,
+            chain_dofs,
+            chains,
+            urdf: urdf.clone(),
+        })
+    }
+
+    /// Link names and joint names are each unique, and there is a link.
+    fn check_names(&self) -> Result<(), RobotError> {
+        let urdf = self.urdf;
         for (i, link) in urdf.links.iter().enumerate() {
             if urdf.links[..i].iter().any(|l| l.name == link.name) {
                 return Err(self.invalid(
@@ -153,8 +203,13 @@ impl Builder<'_> {
         if urdf.links.is_empty() {
             return Err(self.invalid(LineRef(None), "robot".into(), "the URDF has no links".into()));
         }
+        Ok(())
+    }
 
-        // the tree: one parent joint per link, one root, all links reachable
+    /// The tree: one parent joint per link, one root, all links reachable; and the
+    /// links' tree order, breadth first from the root.
+    fn tree(&self) -> Result<Tree, RobotError> {
+        let urdf = self.urdf;
         let link_of = |name: &str| urdf.links.iter().position(|l| l.name == name);
         let mut parent_joint: Vec<Option<usize>> = vec![None; urdf.links.len()];
         for (j, joint) in urdf.joints.iter().enumerate() {
@@ -195,7 +250,6 @@ impl Builder<'_> {
             ));
         }
 
-        // tree order, breadth first from the root
         let mut order = vec![roots[0]];
         let mut head = 0;
         while head < order.len() {
@@ -220,8 +274,15 @@ impl Builder<'_> {
         for (new, &old) in order.iter().enumerate() {
             new_index[old] = new;
         }
+        Ok(Tree { parent_joint, order, new_index })
+    }
 
-        // the user's names
+    /// The rail and the tips the user named, and the two chains of joints from the root
+    /// to the tips, which must share the prismatic rail and nothing past their branch.
+    fn arms(&self, tree: &Tree) -> Result<Arms, RobotError> {
+        let urdf = self.urdf;
+        let link_of = |name: &str| urdf.links.iter().position(|l| l.name == name);
+        let parent_joint = &tree.parent_joint;
         let rail_old =
             urdf.joints.iter().position(|j| j.name == self.names.rail).ok_or_else(|| RobotError::UnknownJoint {
                 file: self.file(),
@@ -296,8 +357,16 @@ impl Builder<'_> {
                 "the rail carries only one of the two arms; it must carry both".into(),
             ));
         }
+        Ok(Arms { rail_old, tips_old, chains_old, shared_len })
+    }
 
-        // joints, in the order of their child links
+    /// The joints, in the order of their child links, each checked; and the new index of
+    /// every URDF joint.
+    fn joints(&self, tree: &Tree, arms: &Arms) -> Result<(Vec<Joint>, Vec<usize>), RobotError> {
+        let urdf = self.urdf;
+        let link_of = |name: &str| urdf.links.iter().position(|l| l.name == name);
+        let Tree { parent_joint, order, new_index } = tree;
+        let Arms { tips_old, chains_old, .. } = arms;
         let on_chain = |j: usize| chains_old[0].contains(&j) || chains_old[1].contains(&j);
         let mut joints = Vec::with_capacity(urdf.joints.len());
         let mut joint_new_index = vec![usize::MAX; urdf.joints.len()];
@@ -321,7 +390,7 @@ impl Builder<'_> {
                 }
             };
             if kind != JointKind::Fixed && !on_chain(j) {
-                return Err(self.off_chain(j, &parent_joint, &chains_old, &tips_old));
+                return Err(self.off_chain(j, parent_joint, chains_old, tips_old));
             }
             let origin = self.pose(line, &place, &uj.origin)?;
             let axis_raw = uj.axis.xyz.0;
@@ -368,10 +437,22 @@ impl Builder<'_> {
                 dof: None,
             });
         }
+        Ok((joints, joint_new_index))
+    }
 
-        // degrees of freedom: shared, then left, then right
+    /// The degrees of freedom in column order: shared, then left, then right; and the
+    /// rail's column.
+    fn dofs(
+        &self,
+        arms: &Arms,
+        joint_new_index: &[usize],
+        joints: &mut [Joint],
+    ) -> Result<(Vec<Dof>, usize), RobotError> {
+        let urdf = self.urdf;
+        let Arms { rail_old, tips_old, chains_old, shared_len } = arms;
+        let shared_len = *shared_len;
         let mut dofs = Vec::new();
-        let mut add_dofs = |chain: &[usize], arm: Option<Arm>, joints: &mut Vec<Joint>| {
+        let mut add_dofs = |chain: &[usize], arm: Option<Arm>, joints: &mut [Joint]| {
             for &j in chain {
                 let nj = joint_new_index[j];
                 let joint = &mut joints[nj];
@@ -387,11 +468,11 @@ impl Builder<'_> {
                 }
             }
         };
-        add_dofs(&chains_old[0][..shared_len], None, &mut joints);
-        add_dofs(&chains_old[0][shared_len..], Some(Arm::Left), &mut joints);
-        add_dofs(&chains_old[1][shared_len..], Some(Arm::Right), &mut joints);
-        let rail = joints[joint_new_index[rail_old]].dof.expect("the rail is prismatic");
-        for (arm, chain) in Arm::BOTH.iter().zip(&chains_old) {
+        add_dofs(&chains_old[0][..shared_len], None, joints);
+        add_dofs(&chains_old[0][shared_len..], Some(Arm::Left), joints);
+        add_dofs(&chains_old[1][shared_len..], Some(Arm::Right), joints);
+        let rail = joints[joint_new_index[*rail_old]].dof.expect("the rail is prismatic");
+        for (arm, chain) in Arm::BOTH.iter().zip(chains_old.iter()) {
             if !chain[shared_len..].iter().any(|&j| joints[joint_new_index[j]].dof.is_some()) {
                 return Err(self.invalid(
                     LineRef(None),
@@ -403,11 +484,23 @@ impl Builder<'_> {
                 ));
             }
         }
+        Ok((dofs, rail))
+    }
 
-        // links, in tree order, with the arm each belongs to and whether anything moves them
+    /// The links, in tree order, with the arm each belongs to and whether anything moves
+    /// them (which decides whether they need mass).
+    fn links(
+        &self,
+        tree: &Tree,
+        joint_new_index: &[usize],
+        joints: &[Joint],
+        dofs: &[Dof],
+    ) -> Result<Vec<Link>, RobotError> {
+        let urdf = self.urdf;
+        let Tree { parent_joint, order, .. } = tree;
         let mut links: Vec<Link> = Vec::with_capacity(order.len());
         let mut moved = Vec::with_capacity(order.len());
-        for &old in &order {
+        for &old in order {
             let ul = &urdf.links[old];
             let parent = parent_joint[old].map(|j| joint_new_index[j]);
             let (arm, is_moved) = match parent {
@@ -423,26 +516,7 @@ impl Builder<'_> {
             moved.push(is_moved);
             links.push(Link { name: ul.name.clone(), parent_joint: parent, inertial, collisions, arm });
         }
-
-        // chains compiled for fast forward kinematics
-        let tips = [new_index[tips_old[0]], new_index[tips_old[1]]];
-        let chain_joints: [Vec<&Joint>; 2] =
-            chains_old.clone().map(|c| c.iter().map(|&j| &joints[joint_new_index[j]]).collect());
-        let chain_dofs = chain_joints.clone().map(|c| c.iter().filter_map(|j| j.dof).collect());
-        let chains = Chains::compile([&chain_joints[0], &chain_joints[1]], shared_len);
-
-        Ok(Robot {
-            name: urdf.name.clone(),
-            file: self.file(),
-            links,
-            joints,
-            dofs,
-            rail,
-            tips,
-            chain_dofs,
-            chains,
-            urdf: urdf.clone(),
-        })
+        Ok(links)
     }
 
     /// The error for the movable joint `j` (a URDF index) that neither chain contains:

@@ -18,14 +18,14 @@
 //! - [`summary`]: `Run` ⇒ `Summary`, the figures a run is judged by
 //! - [`outputs`]: (`Run`, `Summary`) ⇒ time series, events, summary.json and figures
 
-pub mod controller;
-pub mod laneway;
 pub mod model;
-pub mod monitor;
-pub mod outputs;
+pub mod trajectory;
+pub mod controller;
 pub mod plant;
+pub mod laneway;
+pub mod monitor;
 pub mod run;
 pub mod summary;
-pub mod trajectory;
+pub mod outputs;
 
 pub use run::{Outcome, Run, Sample, run};

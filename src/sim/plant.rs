@@ -14,9 +14,9 @@
 //! self-contact switch would in any case cover both arms at once).
 
 use rapier3d::prelude::*;
-use rapier3d_urdf::{UrdfLoaderOptions, UrdfMultibodyOptions, UrdfRobot};
+use rapier3d_urdf::{UrdfLoaderOptions, UrdfMultibodyOptions, UrdfRobot, UrdfRobotHandles};
 
-use crate::robot::{JointKind, Pose};
+use crate::robot::{JointKind, Pose, Robot};
 use crate::scenario::Mode;
 use crate::sim::model::Model;
 
@@ -109,59 +109,12 @@ impl Plant {
     /// Builds the world for a model, with the robot at the model's start configuration.
     pub fn new(model: &Model) -> Result<Plant, PlantError> {
         let robot = &model.robot;
-        let options = UrdfLoaderOptions {
-            make_roots_fixed: true,
-            create_colliders_from_collision_shapes: false,
-            rigid_body_blueprint: RigidBodyBuilder::dynamic().can_sleep(false),
-            squeeze_empty_fixed_links: false,
-            ..Default::default()
-        };
-        let mut loaded = UrdfRobot::from_robot(&robot.urdf, options, std::path::Path::new("."));
-
-        // our mass properties (the loader ignores the inertial frame's rotation)
-        let body_of_link: Vec<usize> = robot
-            .links
-            .iter()
-            .map(|l| {
-                loaded
-                    .links
-                    .iter()
-                    .position(|u| robot.urdf.links[u.urdf_link_index].name == l.name)
-                    .ok_or_else(|| PlantError::Build(format!("link `{}` has no rigid body", l.name)))
-            })
-            .collect::<Result<_, _>>()?;
-        for (link, &b) in robot.links.iter().zip(&body_of_link) {
-            if let Some(i) = &link.inertial {
-                let c = i.center.cast::<f32>();
-                let m = i.inertia.cast::<f32>();
-                let inertia = Matrix::from_cols_array(&[
-                    m[(0, 0)],
-                    m[(1, 0)],
-                    m[(2, 0)],
-                    m[(0, 1)],
-                    m[(1, 1)],
-                    m[(2, 1)],
-                    m[(0, 2)],
-                    m[(1, 2)],
-                    m[(2, 2)],
-                ]);
-                let props = MassProperties::with_inertia_matrix(Vector::new(c.x, c.y, c.z), i.mass as f32, inertia);
-                loaded.links[b].body.set_additional_mass_properties(props, false);
-            }
-        }
+        let (loaded, body_of_link) = load_robot(robot)?;
         let joint_names: Vec<String> =
             loaded.joints.iter().map(|j| robot.urdf.joints[j.urdf_joint_index].name.clone()).collect();
 
         // one multibody with a fixed root
-        let mut world = PhysicsWorld::new();
-        world.gravity = Vector::new(0.0, 0.0, -9.81);
-        world.integration_parameters.dt = model.physics_step as f32;
-        world.integration_parameters.num_solver_iterations = SOLVER_SUBSTEPS;
-        world.integration_parameters.num_internal_pgs_iterations = PGS_ITERATIONS;
-        // reduced coordinates do not drift, so no position-stabilisation pass; no colliders,
-        // so no continuous collision detection
-        world.integration_parameters.num_internal_stabilization_iterations = 0;
-        world.integration_parameters.max_ccd_substeps = 0;
+        let mut world = new_world(model.physics_step);
         let handles = loaded.insert_using_multibody_joints(
             &mut world.bodies,
             &mut world.colliders,
@@ -184,54 +137,8 @@ impl Plant {
             )));
         }
 
-        // motors, limits and damping on every column
-        let mut slots = Vec::with_capacity(robot.ndofs());
-        for (d, dof) in robot.dofs.iter().enumerate() {
-            let k = joint_names
-                .iter()
-                .position(|n| *n == dof.name)
-                .ok_or_else(|| PlantError::Build(format!("joint `{}` has no multibody joint", dof.name)))?;
-            let joint_handle = handles.joints[k]
-                .joint
-                .ok_or_else(|| PlantError::Build(format!("joint `{}` would close a loop", dof.name)))?;
-            let (multibody, link_id) = world.multibody_joints.get_mut(joint_handle).expect("inserted");
-            let axis = match dof.kind {
-                JointKind::Prismatic => JointAxis::LinX,
-                _ => JointAxis::AngX,
-            };
-            let link = multibody.link_mut(link_id).expect("a link of this multibody");
-            let assembly = link.assembly_id();
-            let data = &mut link.joint.data;
-            if d == robot.rail && model.mode == Mode::Mode1 {
-                // mode 1: the rail is locked where it starts
-                let at = model.initial[d] as f32;
-                data.set_limits(axis, [at, at]);
-            } else {
-                data.set_limits(axis, [bound(dof.limits.lower), bound(dof.limits.upper)]);
-            }
-            data.set_motor_model(axis, MotorModel::AccelerationBased);
-            data.set_motor_max_force(axis, dof.limits.effort as f32);
-            if d == robot.rail {
-                let (stiffness, damping) = RAIL_SERVO;
-                data.set_motor(axis, model.initial[d] as f32, 0.0, stiffness, damping);
-            } else {
-                data.set_motor_velocity(axis, 0.0, VELOCITY_SERVO_GAIN);
-            }
-            let joint = &robot.joints[dof.joint];
-            multibody.damping_mut()[assembly] = joint.damping as f32;
-            multibody.frictions_mut()[assembly] = joint.friction as f32;
-            slots.push(DofSlot { link: link_id, axis, assembly });
-        }
-
-        // the start configuration
-        let (multibody, _) = world.multibody_joints.get_mut(handle).expect("inserted");
-        let mut displacement = vec![0.0f32; multibody.ndofs()];
-        for (slot, &q) in slots.iter().zip(&model.initial) {
-            displacement[slot.assembly] = q as f32;
-        }
-        multibody.apply_displacements(&displacement);
-        multibody.forward_kinematics(&world.bodies, false);
-        multibody.update_rigid_bodies(&mut world.bodies, true);
+        let slots = set_drives(model, &mut world, &handles, &joint_names)?;
+        set_start(&mut world, handle, &slots, &model.initial);
 
         let ranges = robot
             .dofs
@@ -361,6 +268,125 @@ impl Plant {
     pub fn link_pose(&self, link: usize) -> Pose {
         pose_to_f64(self.world.bodies[self.bodies[link]].position())
     }
+}
+
+/// The robot's URDF loaded by rapier3d-urdf, with our mass properties (the loader
+/// ignores the inertial frame's rotation); and the loaded body of each of our links.
+fn load_robot(robot: &Robot) -> Result<(UrdfRobot, Vec<usize>), PlantError> {
+    let options = UrdfLoaderOptions {
+        make_roots_fixed: true,
+        create_colliders_from_collision_shapes: false,
+        rigid_body_blueprint: RigidBodyBuilder::dynamic().can_sleep(false),
+        squeeze_empty_fixed_links: false,
+        ..Default::default()
+    };
+    let mut loaded = UrdfRobot::from_robot(&robot.urdf, options, std::path::Path::new("."));
+
+    let body_of_link: Vec<usize> = robot
+        .links
+        .iter()
+        .map(|l| {
+            loaded
+                .links
+                .iter()
+                .position(|u| robot.urdf.links[u.urdf_link_index].name == l.name)
+                .ok_or_else(|| PlantError::Build(format!("link `{}` has no rigid body", l.name)))
+        })
+        .collect::<Result<_, _>>()?;
+    for (link, &b) in robot.links.iter().zip(&body_of_link) {
+        if let Some(i) = &link.inertial {
+            let c = i.center.cast::<f32>();
+            let m = i.inertia.cast::<f32>();
+            let inertia = Matrix::from_cols_array(&[
+                m[(0, 0)],
+                m[(1, 0)],
+                m[(2, 0)],
+                m[(0, 1)],
+                m[(1, 1)],
+                m[(2, 1)],
+                m[(0, 2)],
+                m[(1, 2)],
+                m[(2, 2)],
+            ]);
+            let props = MassProperties::with_inertia_matrix(Vector::new(c.x, c.y, c.z), i.mass as f32, inertia);
+            loaded.links[b].body.set_additional_mass_properties(props, false);
+        }
+    }
+    Ok((loaded, body_of_link))
+}
+
+/// An empty world with gravity along −z and the integration parameters of the plant.
+fn new_world(physics_step: f64) -> PhysicsWorld {
+    let mut world = PhysicsWorld::new();
+    world.gravity = Vector::new(0.0, 0.0, -9.81);
+    world.integration_parameters.dt = physics_step as f32;
+    world.integration_parameters.num_solver_iterations = SOLVER_SUBSTEPS;
+    world.integration_parameters.num_internal_pgs_iterations = PGS_ITERATIONS;
+    // reduced coordinates do not drift, so no position-stabilisation pass; no colliders,
+    // so no continuous collision detection
+    world.integration_parameters.num_internal_stabilization_iterations = 0;
+    world.integration_parameters.max_ccd_substeps = 0;
+    world
+}
+
+/// Motors, limits and damping on every column; the rail locked in mode 1.
+fn set_drives(
+    model: &Model,
+    world: &mut PhysicsWorld,
+    handles: &UrdfRobotHandles<Option<MultibodyJointHandle>>,
+    joint_names: &[String],
+) -> Result<Vec<DofSlot>, PlantError> {
+    let robot = &model.robot;
+    let mut slots = Vec::with_capacity(robot.ndofs());
+    for (d, dof) in robot.dofs.iter().enumerate() {
+        let k = joint_names
+            .iter()
+            .position(|n| *n == dof.name)
+            .ok_or_else(|| PlantError::Build(format!("joint `{}` has no multibody joint", dof.name)))?;
+        let joint_handle = handles.joints[k]
+            .joint
+            .ok_or_else(|| PlantError::Build(format!("joint `{}` would close a loop", dof.name)))?;
+        let (multibody, link_id) = world.multibody_joints.get_mut(joint_handle).expect("inserted");
+        let axis = match dof.kind {
+            JointKind::Prismatic => JointAxis::LinX,
+            _ => JointAxis::AngX,
+        };
+        let link = multibody.link_mut(link_id).expect("a link of this multibody");
+        let assembly = link.assembly_id();
+        let data = &mut link.joint.data;
+        if d == robot.rail && model.mode == Mode::Mode1 {
+            // mode 1: the rail is locked where it starts
+            let at = model.initial[d] as f32;
+            data.set_limits(axis, [at, at]);
+        } else {
+            data.set_limits(axis, [bound(dof.limits.lower), bound(dof.limits.upper)]);
+        }
+        data.set_motor_model(axis, MotorModel::AccelerationBased);
+        data.set_motor_max_force(axis, dof.limits.effort as f32);
+        if d == robot.rail {
+            let (stiffness, damping) = RAIL_SERVO;
+            data.set_motor(axis, model.initial[d] as f32, 0.0, stiffness, damping);
+        } else {
+            data.set_motor_velocity(axis, 0.0, VELOCITY_SERVO_GAIN);
+        }
+        let joint = &robot.joints[dof.joint];
+        multibody.damping_mut()[assembly] = joint.damping as f32;
+        multibody.frictions_mut()[assembly] = joint.friction as f32;
+        slots.push(DofSlot { link: link_id, axis, assembly });
+    }
+    Ok(slots)
+}
+
+/// The start configuration (the loader starts every joint at 0).
+fn set_start(world: &mut PhysicsWorld, handle: MultibodyJointHandle, slots: &[DofSlot], initial: &[f64]) {
+    let (multibody, _) = world.multibody_joints.get_mut(handle).expect("inserted");
+    let mut displacement = vec![0.0f32; multibody.ndofs()];
+    for (slot, &q) in slots.iter().zip(initial) {
+        displacement[slot.assembly] = q as f32;
+    }
+    multibody.apply_displacements(&displacement);
+    multibody.forward_kinematics(&world.bodies, false);
+    multibody.update_rigid_bodies(&mut world.bodies, true);
 }
 
 /// A rapier (f32, glam) pose as an f64 nalgebra pose.

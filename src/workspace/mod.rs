@@ -7,13 +7,17 @@
 //!
 //! In data-flow order:
 //! - [`reach`]: one arm's dimensions and ranges ⇒ the exact set its head centre reaches
-//! - [`compute`]: (Robot, spec) ⇒ volumes and the projection, Monte Carlo and exact
+//! - [`exact`]: both arms' reach ⇒ exact volumes on voxel grids, and the projection
+//! - [`monte_carlo`]: (robot, mode, seed) ⇒ Monte Carlo volumes (Algorithm 1)
+//! - [`compute`]: (Robot, spec) ⇒ `Workspace`: both modes, both methods
 //! - [`section`]: projection ⇒ the rectangles and arches covered
 //! - [`report`]: everything above ⇒ summary.json, PLY clouds, SVG figures
 
-pub mod compute;
 pub mod reach;
-pub mod report;
+mod exact;
+mod monte_carlo;
+pub mod compute;
 pub mod section;
+pub mod report;
 
 pub use compute::*;

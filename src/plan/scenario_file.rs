@@ -1,0 +1,188 @@
+//! (plan, base scenario) ⇒ the scenario file's text: robot, limit lifts, joint points,
+//! timing, laneway and face, with the plan's figures as comments.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use crate::plan::{Lift, PlanSpec};
+use crate::robot::Robot;
+use crate::scenario::ScenarioFile;
+use crate::workspace::section::HeadSize;
+
+/// The scenario file of a plan.
+#[allow(clippy::too_many_arguments)]
+pub(super) fn scenario_text(
+    base: &ScenarioFile,
+    robot: &Robot,
+    spec: &PlanSpec,
+    target: &Path,
+    points: &[Vec<f64>],
+    segment_steps: &[u32],
+    lifts: &[Lift],
+    start_offset: f64,
+    floor: f64,
+    head: &HeadSize,
+) -> String {
+    let s = &base.scenario;
+    let name = target.file_stem().map_or("plan".into(), |n| n.to_string_lossy().into_owned());
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "// The cutting cycle `dacr plan` made for a {} x {} m {} section (net width x height, m){}.",
+        spec.width,
+        spec.height,
+        if spec.arch_rise > 0.0 { "arched" } else { "rectangular" },
+        if spec.arch_rise > 0.0 { format!(", arch rise {} m", spec.arch_rise) } else { String::new() }
+    );
+    let _ = writeln!(
+        out,
+        "// Centred on the machine's centre line, floor at z = {floor:.3} m in the base frame B; overlap strip {} m.",
+        spec.overlap
+    );
+    let _ = writeln!(
+        out,
+        "// Regenerate with: dacr plan --section {}x{}{} --overlap {}",
+        spec.width,
+        spec.height,
+        if spec.arch_rise > 0.0 { format!(" --arch {}", spec.arch_rise) } else { String::new() },
+        spec.overlap
+    );
+    out.push_str("(\n");
+    let _ = writeln!(out, "    name: {name:?},");
+    out.push_str("    robot: (\n");
+    if let Some(urdf) = &s.robot.urdf {
+        let _ = writeln!(out, "        urdf: {:?},", relative_to(urdf, target).display().to_string());
+    }
+    let _ = writeln!(
+        out,
+        "        rail: {:?},\n        left_tip: {:?},\n        right_tip: {:?},",
+        s.robot.rail, s.robot.left_tip, s.robot.right_tip
+    );
+    // the scenario's own overrides, then the plan's (which include them)
+    let mut limits: std::collections::BTreeMap<String, (f64, f64)> = std::collections::BTreeMap::new();
+    for (joint, range) in &s.robot.joint_limits {
+        let d = robot.dof_index(joint).expect("checked by the robot");
+        limits.insert(
+            joint.clone(),
+            (range.lower.unwrap_or(robot.dofs[d].limits.lower), range.upper.unwrap_or(robot.dofs[d].limits.upper)),
+        );
+    }
+    for lift in lifts {
+        let d = robot.dof_index(&lift.joint).expect("a joint of the robot");
+        let entry =
+            limits.entry(lift.joint.clone()).or_insert((robot.dofs[d].limits.lower, robot.dofs[d].limits.upper));
+        if lift.bound == "lower" { entry.0 = lift.to } else { entry.1 = lift.to }
+    }
+    if !limits.is_empty() {
+        out.push_str(
+            "        // limits the section needs lifted (the URDF's in the comments)\n        joint_limits: {\n",
+        );
+        for (joint, (lo, hi)) in &limits {
+            let d = robot.dof_index(joint).expect("a joint");
+            let l = robot.dofs[d].limits;
+            let _ = writeln!(
+                out,
+                "            {joint:?}: (lower: {lo:?}, upper: {hi:?}), // URDF [{}, {}]",
+                l.lower, l.upper
+            );
+        }
+        out.push_str("        },\n");
+    }
+    out.push_str("    ),\n");
+    let _ = writeln!(out, "    mode: Mode2,\n    rail_speed: {:?}, // m/s", s.rail_speed);
+    let arm_names: Vec<&str> = robot.dofs.iter().filter(|d| d.arm.is_some()).map(|d| d.name.as_str()).collect();
+    let _ = writeln!(
+        out,
+        "    // joint points ({}) in rad and m: each arm's S path on the face, turning points and the points between",
+        arm_names.join(", ")
+    );
+    out.push_str("    trajectory: JointPoints(\n        points: [\n");
+    for p in points {
+        let values: Vec<String> = p.iter().map(|v| format!("{v:?}")).collect();
+        let _ = writeln!(out, "            [{}],", values.join(", "));
+    }
+    out.push_str("        ],\n");
+    let steps: Vec<String> = segment_steps.iter().map(|n| n.to_string()).collect();
+    let _ = writeln!(out, "        segment_steps: [{}],", steps.join(", "));
+    out.push_str("    ),\n");
+    let _ = writeln!(
+        out,
+        "    // the right arm starts late so that only one head is in the overlap strip at a time\n    start_offsets: (left: 0.0, right: {start_offset:?}), // s"
+    );
+    out.push_str("    initial: (rail: 0.0, joints: None), // on the paths' first points\n");
+    let c = &s.controller;
+    let gains: Vec<String> = c.gains.iter().map(|g| format!("{g:?}")).collect();
+    let _ = writeln!(
+        out,
+        "    controller: (\n        gains: [{}],\n        null_space: {:?},\n        null_space_gain: {:?},\n        damping: {:?},\n        jacobian_at: {:?},\n    ),",
+        gains.join(", "),
+        c.null_space,
+        c.null_space_gain,
+        c.damping,
+        c.jacobian_at
+    );
+    let _ =
+        writeln!(out, "    control_rate: {:?}, // Hz\n    physics_step: {:?}, // s", s.control_rate, s.physics_step);
+    // the laneway: the section grown by the drum's reach beyond its inscribed ball and
+    // the wall clearance, its floor below the machine's body
+    let margin = (head.bounding - head.inscribed) + s.clearance.arm_wall;
+    let body = lowest_body_point(robot);
+    let laneway_floor = (floor - margin).min(body - s.clearance.arm_wall - 0.01);
+    let wall_top = floor + spec.height - spec.arch_rise + if spec.arch_rise > 0.0 { 0.0 } else { margin };
+    let _ = writeln!(
+        out,
+        "    // the section grown by {margin:.3} m (the drum beyond its inscribed radius, and the wall clearance), its floor under the machine\n    laneway: (\n        shape: {},\n        width: {:?},\n        wall_height: {:?},\n        arch_rise: {:?},\n        floor: {:?},\n        center_y: 0.0,\n    ),",
+        if spec.arch_rise > 0.0 { "Arched" } else { "Rectangular" },
+        spec.width + 2.0 * margin,
+        wall_top - laneway_floor,
+        if spec.arch_rise > 0.0 { spec.arch_rise + margin } else { 0.0 },
+        laneway_floor
+    );
+    let _ = writeln!(out, "    clearance: (arm_arm: {:?}, arm_wall: {:?}),", s.clearance.arm_arm, s.clearance.arm_wall);
+    out.push_str(")\n");
+    out
+}
+
+/// The lowest point of the robot's collision shapes at the zero configuration (the
+/// parts that do not move up or down: rail, platform), m.
+pub(super) fn lowest_body_point(robot: &Robot) -> f64 {
+    let poses = crate::robot::kinematics::link_poses(robot, &vec![0.0; robot.ndofs()]);
+    let mut low = f64::INFINITY;
+    for (link, pose) in robot.links.iter().zip(&poses) {
+        if link.arm.is_some() {
+            continue;
+        }
+        for shape in &link.collisions {
+            let at = pose * shape.origin;
+            let extent = match shape.geometry {
+                crate::robot::Geometry::Box { size } => {
+                    let m = at.rotation.matrix();
+                    0.5 * (m[(2, 0)].abs() * size.x + m[(2, 1)].abs() * size.y + m[(2, 2)].abs() * size.z)
+                }
+                crate::robot::Geometry::Cylinder { radius, length }
+                | crate::robot::Geometry::Capsule { radius, length } => radius + 0.5 * length,
+                crate::robot::Geometry::Sphere { radius } => radius,
+            };
+            low = low.min(at.translation.vector.z - extent);
+        }
+    }
+    if low.is_finite() { low } else { 0.0 }
+}
+
+/// `path` relative to the folder of `target` where both are relative (or both absolute).
+pub(super) fn relative_to(path: &Path, target: &Path) -> std::path::PathBuf {
+    let folder = target.parent().unwrap_or(Path::new(""));
+    let (Ok(path), Ok(folder)) = (std::path::absolute(path), std::path::absolute(folder)) else {
+        return path.to_path_buf();
+    };
+    let (p, f): (Vec<_>, Vec<_>) = (path.components().collect(), folder.components().collect());
+    let common = p.iter().zip(&f).take_while(|(a, b)| a == b).count();
+    let mut out = std::path::PathBuf::new();
+    for _ in common..f.len() {
+        out.push("..");
+    }
+    for c in &p[common..] {
+        out.push(c);
+    }
+    out
+}

@@ -250,7 +250,14 @@ fn the_command_writes_the_summary_clouds_and_figures() {
     );
     let end = ply.windows(11).position(|w| w == b"end_header\n").unwrap() + 11;
     assert_eq!(ply.len() - end, 5000 * 12);
-    assert!(summary["sections"]["both"]["rectangle"]["width_m"].as_f64().unwrap() > 0.0);
+    // the sections are those cut at one face, each with its face plane, in both modes
+    let at_one_face = summary["sections"]["at_one_face"].as_array().unwrap();
+    assert_eq!(at_one_face.len(), 2);
+    for mode in at_one_face {
+        assert!(mode["both"]["rectangle"]["width_m"].as_f64().unwrap() > 0.0, "{mode}");
+        assert!(mode["both"]["rectangle_face_x_m"].as_f64().is_some(), "{mode}");
+    }
+    assert!(summary["sections"]["over_every_x"]["both"]["rectangle"]["width_m"].as_f64().unwrap() > 0.0);
     let _ = std::fs::remove_dir_all(&out);
 }
 

@@ -114,15 +114,15 @@
   </joint>
 
   <!-- cutter head, carried by the telescope: a drum of radius 0.5 m and length 1 m on the
-       boom axis, centred on the link origin; behind it the inner telescope tube, whose
-       mass is lumped into the head's -->
+       boom axis, centred on the link origin (the collision named "drum": only it cuts);
+       behind it the inner telescope tube, whose mass is lumped into the head's -->
   <link name="left_cutter">
     <inertial>
       <origin xyz="0 0 0" rpy="0 0 0"/>
       <mass value="600"/>
       <inertia ixx="75" ixy="0" ixz="0" iyy="87.5" iyz="0" izz="87.5"/>
     </inertial>
-    <collision>
+    <collision name="drum">
       <origin xyz="0 0 0" rpy="0 1.5707963267948966 0"/>
       <geometry><cylinder radius="0.5" length="1"/></geometry>
     </collision>
@@ -190,7 +190,7 @@
       <mass value="600"/>
       <inertia ixx="75" ixy="0" ixz="0" iyy="87.5" iyz="0" izz="87.5"/>
     </inertial>
-    <collision>
+    <collision name="drum">
       <origin xyz="0 0 0" rpy="0 1.5707963267948966 0"/>
       <geometry><cylinder radius="0.5" length="1"/></geometry>
     </collision>

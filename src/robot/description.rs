@@ -37,6 +37,10 @@ pub struct Robot {
     pub rail: usize,
     /// The two tip links (cutter heads), indices in `links`, left first.
     pub tips: [usize; 2],
+    /// Each tip's cutting drum, an index into its link's `collisions`: the collision
+    /// named `drum`, else the tip's only cylinder centred on its origin; `None`: the head
+    /// has no drum and cannot cut. Every other shape in rock is a collision.
+    pub drums: [Option<usize>; 2],
     /// Each arm's columns from the root to its tip (shared ones included).
     pub chain_dofs: [Vec<usize>; 2],
     /// Both chains compiled for forward kinematics.

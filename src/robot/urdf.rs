@@ -164,6 +164,7 @@ impl Builder<'_> {
             chains_old.map(|c| c.iter().map(|&j| &joints[joint_new_index[j]]).collect());
         let chain_dofs = chain_joints.clone().map(|c| c.iter().filter_map(|j| j.dof).collect());
         let chains = Chains::compile([&chain_joints[0], &chain_joints[1]], shared_len);
+        let drums = [self.drum(&urdf.links[tips_old[0]])?, self.drum(&urdf.links[tips_old[1]])?];
 
         Ok(Robot {
             name: urdf.name.clone(),
@@ -173,10 +174,40 @@ impl Builder<'_> {
             dofs,
             rail,
             tips,
+            drums,
             chain_dofs,
             chains,
             urdf: urdf.clone(),
         })
+    }
+
+    /// The cutting drum of a tip link, as an index into its collision shapes: the one
+    /// named `drum`, else its only cylinder centred on the link origin (the head centre),
+    /// else none (the head cannot cut). A drum must be a cylinder.
+    fn drum(&self, tip: &urdf_rs::Link) -> Result<Option<usize>, RobotError> {
+        let line = self.link_line(&tip.name);
+        let named: Vec<usize> =
+            (0..tip.collision.len()).filter(|&k| tip.collision[k].name.as_deref() == Some(DRUM)).collect();
+        let cylinder = |k: usize| matches!(tip.collision[k].geometry, urdf_rs::Geometry::Cylinder { .. });
+        match named.as_slice() {
+            [] => {
+                let centred: Vec<usize> = (0..tip.collision.len())
+                    .filter(|&k| cylinder(k) && tip.collision[k].origin.xyz.0.iter().all(|&v| v == 0.0))
+                    .collect();
+                Ok((centred.len() == 1).then(|| centred[0]))
+            }
+            [k] if cylinder(*k) => Ok(Some(*k)),
+            [k] => Err(self.invalid(
+                line,
+                format!("link `{}` <collision> {} named `{DRUM}`", tip.name, k + 1),
+                "the cutting drum must be a cylinder".into(),
+            )),
+            _ => Err(self.invalid(
+                line,
+                format!("link `{}`", tip.name),
+                format!("{} collision shapes are named `{DRUM}`; name one, the cutting drum", named.len()),
+            )),
+        }
     }
 
     /// Link names and joint names are each unique, and there is a link.
@@ -708,6 +739,9 @@ impl Builder<'_> {
         Ok(shapes)
     }
 }
+
+/// The name that marks a tip link's collision shape as its cutting drum.
+pub const DRUM: &str = "drum";
 
 fn joint_type_name(kind: &urdf_rs::JointType) -> &'static str {
     match kind {

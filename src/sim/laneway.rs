@@ -110,10 +110,11 @@ fn arch(c: f32, w: f32, wall_top: f32, rise: f32) -> Surface {
     }
 }
 
-/// The first collision shape of a link that starts in the rock: (link, surface, depth in
-/// m), judged by each shape's centre at the link poses `poses` (`Robot::links` order). A
-/// cutter head in the face is cutting, and the machine body stands on the floor: neither
-/// counts.
+/// The first collision shape of a link that starts in the rock of a laneway surface:
+/// (link, surface, depth in m), judged by each shape's centre at the link poses `poses`
+/// (`Robot::links` order). The machine body stands on the floor, which does not count;
+/// nor does the face, rock the run cuts, where the monitor reports any shape but a drum
+/// as a collision from the start.
 pub fn start_intrusion(
     surfaces: &[Surface],
     robot: &crate::robot::Robot,
@@ -124,8 +125,7 @@ pub fn start_intrusion(
             let c = poses[l].transform_point(&rapier3d::na::Point3::from(shape.origin.translation.vector));
             let centre = Vector::new(c.x as f32, c.y as f32, c.z as f32);
             for surface in surfaces {
-                let exempt = (surface.name == "face" && robot.tips.contains(&l))
-                    || (surface.name == "floor" && link.arm.is_none());
+                let exempt = surface.name == "face" || (surface.name == "floor" && link.arm.is_none());
                 if !exempt && surface.bound.contains(centre) {
                     return Some((link.name.clone(), surface.name, -surface.bound.clearance(centre) as f64));
                 }

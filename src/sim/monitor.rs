@@ -2,16 +2,21 @@
 //!
 //! Both arms are one rapier multibody and rapier's narrow phase is no clearance sensor,
 //! so the monitor makes explicit parry queries over a pair list: every left-arm link
-//! against every right-arm link, and every arm link against every laneway surface
-//! (the carriage too, except against the floor it stands on). It runs at every physics
+//! against every right-arm link; every arm link against the platform (the links on
+//! neither arm: rail and carriage) and against the links of its own arm, except pairs
+//! joined by a joint, which touch by design; and every arm link against every laneway
+//! surface (the carriage too, except against the floor it stands on). It runs at every physics
 //! step. Each pair is culled by a bounding-sphere bound and queried exactly only when
 //! that bound could be within the clearance or below the smallest distance seen so far,
 //! so the reported minima are exact. A pair whose shapes move further in one step than
 //! the smaller shape's size is also swept with a shape cast over the step, so that a
-//! pass through another link between two checks is still found.
+//! pass through another link between two checks is still found; the contact's time and
+//! points then come from the cast, and set the minimum.
 //!
-//! A cutter head touching the rock face is cutting (its depth reported), not a
-//! collision; anything else touching rock, or the other arm, is a collision.
+//! Only a cutting drum (the tip's collision shape `Robot::drums` names) touching the
+//! rock face is cutting, its depth the length of the drum in the rock; any other shape
+//! touching rock, the platform or the other arm, the tube behind the drum included, is
+//! a collision.
 
 use rapier3d::math::{Pose, Vector};
 use rapier3d::parry::query::{self, ShapeCastOptions};
@@ -45,8 +50,26 @@ impl EventKind {
 /// Which kind of pair an event concerns.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Between {
+    /// A left-arm link and a right-arm link.
     ArmArm,
+    /// An arm (or carriage) link and a laneway surface.
     ArmWall,
+    /// An arm link and the platform (rail, carriage), or a link of its own arm it is not
+    /// jointed to; checked at the arm–arm clearance.
+    ArmPlatform,
+}
+
+impl Between {
+    /// Every kind, in the order of the monitor's per-kind arrays.
+    pub const ALL: [Between; 3] = [Between::ArmArm, Between::ArmWall, Between::ArmPlatform];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Between::ArmArm => "arm_arm",
+            Between::ArmWall => "arm_wall",
+            Between::ArmPlatform => "arm_platform",
+        }
+    }
 }
 
 /// One episode: a pair continuously in one state, from `start` to `end`.
@@ -88,6 +111,7 @@ pub struct ClearanceSample {
     pub arm_arm: f64,
     /// `None` without a laneway.
     pub arm_wall: Option<f64>,
+    pub arm_platform: f64,
 }
 
 /// Everything the monitor found in a run.
@@ -97,6 +121,7 @@ pub struct MonitorReport {
     pub events: Vec<Event>,
     pub min_arm_arm: Option<Closest>,
     pub min_arm_wall: Option<Closest>,
+    pub min_arm_platform: Option<Closest>,
     /// The smallest distances at each control step.
     pub series: Vec<ClearanceSample>,
     /// Physics steps checked.
@@ -113,6 +138,23 @@ impl MonitorReport {
         self.events.iter().filter(|e| e.kind == kind).count()
     }
 
+    /// The closest a kind of pair came.
+    pub fn min(&self, between: Between) -> Option<&Closest> {
+        match between {
+            Between::ArmArm => self.min_arm_arm.as_ref(),
+            Between::ArmWall => self.min_arm_wall.as_ref(),
+            Between::ArmPlatform => self.min_arm_platform.as_ref(),
+        }
+    }
+
+    fn min_mut(&mut self, between: Between) -> &mut Option<Closest> {
+        match between {
+            Between::ArmArm => &mut self.min_arm_arm,
+            Between::ArmWall => &mut self.min_arm_wall,
+            Between::ArmPlatform => &mut self.min_arm_platform,
+        }
+    }
+
     /// The earliest collision.
     pub fn first_collision(&self) -> Option<&Event> {
         self.events.iter().filter(|e| e.kind == EventKind::Collision).min_by(|a, b| a.start.total_cmp(&b.start))
@@ -122,6 +164,8 @@ impl MonitorReport {
 /// One collision shape of a link, in the link frame.
 struct LinkShape {
     link: usize,
+    /// Whether it is the link's cutting drum.
+    drum: bool,
     local: Pose,
     shape: SharedShape,
     /// Bounding sphere in the link frame.
@@ -136,7 +180,7 @@ struct PairList {
     a: usize,
     b: usize,
     shapes: Vec<(usize, usize)>,
-    /// The tip link against the face: touching is cutting.
+    /// A drum against the face: touching is cutting.
     cutting: bool,
     open: [Option<Event>; 3],
 }
@@ -147,7 +191,8 @@ pub struct Monitor {
     surfaces: Vec<Surface>,
     pairs: Vec<PairList>,
     link_names: Vec<String>,
-    clearance: [f32; 2],
+    /// Per kind of pair (`Between::ALL` order).
+    clearance: [f32; 3],
     /// Shape poses and bounding-sphere centres at the previous check.
     previous: Option<(Vec<Pose>, Vec<Vector>)>,
     world: Vec<Pose>,
@@ -201,11 +246,19 @@ impl Monitor {
     pub fn with_geometry(robot: &Robot, surfaces: Vec<Surface>, clearance: [f64; 2]) -> Monitor {
         let mut shapes = Vec::new();
         for (l, link) in robot.links.iter().enumerate() {
-            for c in &link.collisions {
+            let drum = robot.tips.iter().position(|&t| t == l).and_then(|arm| robot.drums[arm]);
+            for (k, c) in link.collisions.iter().enumerate() {
                 let (shape, fix) = shape_of(&c.geometry);
                 let local = pose_to_f32(&c.origin) * fix;
                 let sphere = shape.compute_local_bounding_sphere();
-                shapes.push(LinkShape { link: l, center: local * sphere.center, radius: sphere.radius, local, shape });
+                shapes.push(LinkShape {
+                    link: l,
+                    drum: drum == Some(k),
+                    center: local * sphere.center,
+                    radius: sphere.radius,
+                    local,
+                    shape,
+                });
             }
         }
         let shapes_of = |link: usize| -> Vec<usize> { (0..shapes.len()).filter(|&s| shapes[s].link == link).collect() };
@@ -227,21 +280,55 @@ impl Monitor {
                 }
             }
         }
+        // an arm link against the platform and its own arm's links, except jointed pairs
+        let parent = |l: usize| robot.links[l].parent_joint.map(|j| robot.joints[j].parent);
+        let jointed = |a: usize, b: usize| parent(a) == Some(b) || parent(b) == Some(a);
+        for a in (0..robot.links.len()).filter(|&l| robot.links[l].arm.is_some()) {
+            for b in 0..robot.links.len() {
+                let platform = robot.links[b].arm.is_none();
+                let own_arm = robot.links[b].arm == robot.links[a].arm && b > a;
+                if !(platform || own_arm) || jointed(a, b) {
+                    continue;
+                }
+                let list: Vec<(usize, usize)> =
+                    shapes_of(a).iter().flat_map(|&i| shapes_of(b).into_iter().map(move |j| (i, j))).collect();
+                if !list.is_empty() {
+                    pairs.push(PairList {
+                        between: Between::ArmPlatform,
+                        a,
+                        b,
+                        shapes: list,
+                        cutting: false,
+                        open: Default::default(),
+                    });
+                }
+            }
+        }
+        // every arm (and moving platform) shape against every surface; a drum against the
+        // face is a pair of its own, cutting
         let moving_body = |l: usize| robot.links[l].arm.is_none() && robot.links[l].parent_joint.is_some();
         for (s, surface) in surfaces.iter().enumerate() {
             for l in 0..robot.links.len() {
                 let checked = robot.links[l].arm.is_some() || (moving_body(l) && surface.name != "floor");
-                let list: Vec<(usize, usize)> = shapes_of(l).into_iter().map(|i| (i, s)).collect();
-                if checked && !list.is_empty() {
-                    let cutting = surface.name == "face" && robot.tips.contains(&l);
-                    pairs.push(PairList {
-                        between: Between::ArmWall,
-                        a: l,
-                        b: s,
-                        shapes: list,
-                        cutting,
-                        open: Default::default(),
-                    });
+                if !checked {
+                    continue;
+                }
+                for cutting in [false, true] {
+                    let list: Vec<(usize, usize)> = shapes_of(l)
+                        .into_iter()
+                        .filter(|&i| (shapes[i].drum && surface.name == "face") == cutting)
+                        .map(|i| (i, s))
+                        .collect();
+                    if !list.is_empty() {
+                        pairs.push(PairList {
+                            between: Between::ArmWall,
+                            a: l,
+                            b: s,
+                            shapes: list,
+                            cutting,
+                            open: Default::default(),
+                        });
+                    }
                 }
             }
         }
@@ -253,7 +340,7 @@ impl Monitor {
             surfaces,
             pairs,
             link_names: robot.links.iter().map(|l| l.name.clone()).collect(),
-            clearance: [clearance[0] as f32, clearance[1] as f32],
+            clearance: [clearance[0] as f32, clearance[1] as f32, clearance[0] as f32],
             previous: None,
             world: vec![Pose::IDENTITY; n],
             centers: vec![Vector::ZERO; n],
@@ -270,7 +357,9 @@ impl Monitor {
             self.report.queries += 1;
             let (pose_i, shape_i) = (&self.world[i], &*self.shapes[i].shape);
             let found = match pair.between {
-                Between::ArmArm => query::contact(pose_i, shape_i, &self.world[j], &*self.shapes[j].shape, 1.0e4),
+                Between::ArmArm | Between::ArmPlatform => {
+                    query::contact(pose_i, shape_i, &self.world[j], &*self.shapes[j].shape, 1.0e4)
+                }
                 // the surface goes first: parry 0.31.1 mis-poses the support-map–half-space
                 // order (it passes the relative pose uninverted), so only this order is right
                 Between::ArmWall => {
@@ -294,12 +383,27 @@ impl Monitor {
                         }
                     }
                 }
+                if pair.cutting {
+                    // a drum's depth in the rock is at most its own extent along the face
+                    // normal: a drum deeper than that is wholly in the rock
+                    dist = dist.max(-self.extent(i, self.surfaces[j].bound));
+                }
                 if dist < best.0 {
                     best = (dist, c.point1, c.point2);
                 }
             }
         }
         best
+    }
+
+    /// How far shape `i` reaches along the direction into the rock of a plane surface.
+    fn extent(&self, i: usize, bound: laneway::Bound) -> f32 {
+        let (Some(support), laneway::Bound::Plane { normal, .. }) = (self.shapes[i].shape.as_support_map(), bound)
+        else {
+            return f32::INFINITY;
+        };
+        let pose = &self.world[i];
+        normal.dot(support.support_point(pose, normal) - support.support_point(pose, -normal))
     }
 
     /// A lower bound on a pair's distance from the bounding spheres.
@@ -310,52 +414,67 @@ impl Monitor {
             .map(|&(i, j)| {
                 let (ci, ri) = (self.centers[i], self.shapes[i].radius);
                 match pair.between {
-                    Between::ArmArm => (ci - self.centers[j]).length() - ri - self.shapes[j].radius,
+                    Between::ArmArm | Between::ArmPlatform => {
+                        (ci - self.centers[j]).length() - ri - self.shapes[j].radius
+                    }
                     Between::ArmWall => self.surfaces[j].bound.clearance(ci) - ri,
                 }
             })
             .fold(f32::INFINITY, f32::min)
     }
 
-    /// Whether a pair moved enough since the last check to pass through itself unseen,
-    /// and if so whether a linear sweep over the step hits.
-    fn swept_hit(&mut self, p: usize) -> bool {
-        let Some((poses0, centers0)) = &self.previous else { return false };
+    /// Whether two link shapes of a pair moved past each other since the last check (at
+    /// `t0`) unseen: for a pair whose relative motion in the step exceeds the smaller
+    /// shape's bounding radius, a linear shape cast over the step; the first contact's
+    /// time and world points.
+    fn swept_hit(&mut self, p: usize, t0: f64, t: f64) -> Option<(f64, Vector, Vector)> {
+        let Some((poses0, centers0)) = &self.previous else { return None };
         let pair = &self.pairs[p];
+        if pair.between == Between::ArmWall {
+            return None;
+        }
+        let mut first: Option<(f32, Vector, Vector)> = None;
         for &(i, j) in &pair.shapes {
-            let (rj, cj0, cj1, pose_j0) = match pair.between {
-                Between::ArmArm => (self.shapes[j].radius, centers0[j], self.centers[j], poses0[j]),
-                Between::ArmWall => continue,
-            };
-            let (di, dj) = (self.centers[i] - centers0[i], cj1 - cj0);
-            let smaller = self.shapes[i].radius.min(rj);
+            let (di, dj) = (self.centers[i] - centers0[i], self.centers[j] - centers0[j]);
+            let smaller = self.shapes[i].radius.min(self.shapes[j].radius);
             if (di - dj).length() <= smaller {
                 continue;
             }
             self.report.sweeps += 1;
-            let options = ShapeCastOptions { max_time_of_impact: 1.0, stop_at_penetration: true, ..Default::default() };
+            let options = ShapeCastOptions {
+                max_time_of_impact: 1.0,
+                stop_at_penetration: true,
+                compute_impact_geometry_on_penetration: true,
+                ..Default::default()
+            };
             let hit = query::cast_shapes(
                 &poses0[i],
                 di,
                 &*self.shapes[i].shape,
-                &pose_j0,
+                &poses0[j],
                 dj,
                 &*self.shapes[j].shape,
                 options,
             );
             if let Ok(Some(h)) = hit
                 && h.time_of_impact <= 1.0
+                && first.is_none_or(|f| h.time_of_impact < f.0)
             {
-                return true;
+                // the shapes translate over the cast, keeping their start orientation
+                let at = |pose: &Pose, d: Vector, witness: Vector| {
+                    Pose::from_parts(pose.translation + d * h.time_of_impact, pose.rotation) * witness
+                };
+                first = Some((h.time_of_impact, at(&poses0[i], di, h.witness1), at(&poses0[j], dj, h.witness2)));
             }
         }
-        false
+        first.map(|(toi, pa, pb)| (t0 + toi as f64 * (t - t0), pa, pb))
     }
 
     /// Checks every pair at time `t` with the links at `poses` (`Robot::links` order);
     /// `sample` also records the smallest distances for the time series.
     pub fn check(&mut self, t: f64, poses: &[Pose], sample: bool) {
         self.report.checks += 1;
+        let t0 = self.last_t;
         self.last_t = t;
         for (s, shape) in self.shapes.iter().enumerate() {
             let pose = poses[shape.link] * shape.local;
@@ -368,50 +487,47 @@ impl Monitor {
             let moved = self.centers.iter().zip(before).map(|(a, b)| (*a - *b).length()).fold(0.0, f32::max);
             2.0 * moved > self.smallest_radius
         });
-        let mut step_min = [f32::INFINITY; 2];
+        let mut step_min = [f32::INFINITY; 3];
         for p in 0..self.pairs.len() {
             let between = self.pairs[p].between;
             let k = between as usize;
             let clearance = self.clearance[k];
-            let best_so_far = match between {
-                Between::ArmArm => self.report.min_arm_arm.as_ref(),
-                Between::ArmWall => self.report.min_arm_wall.as_ref(),
-            }
-            .map_or(f32::INFINITY, |c| c.distance as f32);
+            let best_so_far = self.report.min(between).map_or(f32::INFINITY, |c| c.distance as f32);
             let lower = self.bound(p);
             let cutting = self.pairs[p].cutting;
             let needed = lower < clearance || (!cutting && (lower < best_so_far || (sample && lower < step_min[k])));
-            let (mut dist, mut pa, mut pb) = (lower, Vector::ZERO, Vector::ZERO);
+            // the distance now (exact where it matters), or the first contact of a pass
+            // through between two checks, with its time and points
+            let (mut dist, mut pa, mut pb, mut at) = (lower, Vector::ZERO, Vector::ZERO, t);
             if needed {
                 (dist, pa, pb) = self.exact(p);
-                if dist < best_so_far && !self.pairs[p].cutting {
-                    let closest = Closest {
-                        distance: dist as f64,
-                        t,
-                        link: self.link_names[self.pairs[p].a].clone(),
-                        other: self.other_name(p),
-                        point: to_f64(pa),
-                        other_point: to_f64(pb),
-                    };
-                    match between {
-                        Between::ArmArm => self.report.min_arm_arm = Some(closest),
-                        Between::ArmWall => self.report.min_arm_wall = Some(closest),
-                    }
-                }
             }
-            if !self.pairs[p].cutting {
+            let swept = if fast && dist > 0.0 { self.swept_hit(p, t0, t) } else { None };
+            if let Some((toi, a, b)) = swept {
+                (dist, pa, pb, at) = (0.0, a, b, toi);
+            }
+            if (needed || swept.is_some()) && dist < best_so_far && !cutting {
+                let closest = Closest {
+                    distance: dist as f64,
+                    t: at,
+                    link: self.link_names[self.pairs[p].a].clone(),
+                    other: self.other_name(p),
+                    point: to_f64(pa),
+                    other_point: to_f64(pb),
+                };
+                *self.report.min_mut(between) = Some(closest);
+            }
+            if !cutting {
                 step_min[k] = step_min[k].min(dist);
             }
-            if fast && dist > 0.0 && between == Between::ArmArm && self.swept_hit(p) {
-                dist = 0.0;
-            }
-            self.update_episodes(p, t, dist, pa, pb);
+            self.update_episodes(p, t, at, dist, pa, pb);
         }
         if sample {
             self.report.series.push(ClearanceSample {
                 t,
                 arm_arm: step_min[0] as f64,
                 arm_wall: (!self.surfaces.is_empty()).then_some(step_min[1] as f64),
+                arm_platform: step_min[2] as f64,
             });
         }
         match &mut self.previous {
@@ -426,12 +542,14 @@ impl Monitor {
     fn other_name(&self, p: usize) -> String {
         let pair = &self.pairs[p];
         match pair.between {
-            Between::ArmArm => self.link_names[pair.b].clone(),
+            Between::ArmArm | Between::ArmPlatform => self.link_names[pair.b].clone(),
             Between::ArmWall => self.surfaces[pair.b].name.to_string(),
         }
     }
 
-    fn update_episodes(&mut self, p: usize, t: f64, dist: f32, pa: Vector, pb: Vector) {
+    /// Opens, extends or closes the pair's episodes at the check at `t`; `dist` is the
+    /// pair's distance at `at` (the check, or the contact of a swept pass before it).
+    fn update_episodes(&mut self, p: usize, t: f64, at: f64, dist: f32, pa: Vector, pb: Vector) {
         let pair = &self.pairs[p];
         let clearance = self.clearance[pair.between as usize];
         let states = [
@@ -453,7 +571,7 @@ impl Monitor {
                     open.end = t;
                     if (dist as f64) < open.distance {
                         open.distance = dist as f64;
-                        open.at = t;
+                        open.at = at;
                         open.point = to_f64(pa);
                         open.other_point = to_f64(pb);
                     }
@@ -462,12 +580,12 @@ impl Monitor {
                     *slot = Some(Event {
                         kind,
                         between,
-                        start: t,
+                        start: at,
                         end: t,
                         link,
                         other,
                         distance: dist as f64,
-                        at: t,
+                        at,
                         point: to_f64(pa),
                         other_point: to_f64(pb),
                     });

@@ -55,10 +55,7 @@ pub fn events_csv(run: &Run) -> String {
         "start_s,end_s,kind,between,link_a,link_b_or_surface,signed_distance_m,at_s,point_a_x,point_a_y,point_a_z,point_b_x,point_b_y,point_b_z\n",
     );
     for e in &run.monitor.events {
-        let between = match e.between {
-            crate::sim::monitor::Between::ArmArm => "arm_arm",
-            crate::sim::monitor::Between::ArmWall => "arm_wall",
-        };
+        let between = e.between.name();
         let _ = write!(
             out,
             "{},{},{},{between},{},{},{},{}",
@@ -182,7 +179,10 @@ pub fn figures(model: &Model, run: &Run) -> Result<Vec<(String, String)>, PlotEr
         title: "closest left-arm link to a right-arm link".into(),
         x_label: "t (s)".into(),
         y_label: "m".into(),
-        series: vec![Series::new("min arm-arm distance", series.iter().map(|s| (s.t, s.arm_arm)).collect())],
+        series: vec![
+            Series::new("min arm-arm distance", series.iter().map(|s| (s.t, s.arm_arm)).collect()),
+            Series::new("min arm-platform distance", series.iter().map(|s| (s.t, s.arm_platform)).collect()),
+        ],
         levels: vec![(format!("clearance {} m", model.clearance.arm_arm), model.clearance.arm_arm)],
         ..Panel::default()
     }];

@@ -109,11 +109,17 @@ pub struct Summary {
     pub min_arm_wall_distance_m: Option<f64>,
     pub min_arm_wall_time_s: Option<f64>,
     pub min_arm_wall_pair: Option<[String; 2]>,
+    /// Smallest distance between an arm link and the platform (rail, carriage) or a link
+    /// of its own arm it is not jointed to, m, when and which (at the arm–arm clearance).
+    pub min_arm_platform_distance_m: Option<f64>,
+    pub min_arm_platform_time_s: Option<f64>,
+    pub min_arm_platform_pair: Option<[String; 2]>,
     /// Episodes of each kind (events.csv has one row each).
     pub collision_count: usize,
     pub proximity_count: usize,
     pub cutting_count: usize,
-    /// Deepest a cutter head went into the face, m.
+    /// Deepest a cutting drum went into the face, m: how far along the face normal the
+    /// drum itself is in the rock (at most its own extent).
     pub max_cutting_depth_m: Option<f64>,
     /// The earliest collision.
     pub first_collision: Option<FirstCollision>,
@@ -207,6 +213,9 @@ impl Summary {
             min_arm_wall_distance_m: m.min_arm_wall.as_ref().map(|c| c.distance),
             min_arm_wall_time_s: m.min_arm_wall.as_ref().map(|c| c.t),
             min_arm_wall_pair: m.min_arm_wall.as_ref().map(|c| [c.link.clone(), c.other.clone()]),
+            min_arm_platform_distance_m: m.min_arm_platform.as_ref().map(|c| c.distance),
+            min_arm_platform_time_s: m.min_arm_platform.as_ref().map(|c| c.t),
+            min_arm_platform_pair: m.min_arm_platform.as_ref().map(|c| [c.link.clone(), c.other.clone()]),
             collision_count: m.count(EventKind::Collision),
             proximity_count: m.count(EventKind::Proximity),
             cutting_count: m.count(EventKind::Cutting),

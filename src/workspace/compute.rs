@@ -204,8 +204,51 @@ pub struct Projection {
     /// Cells across (b) and up (z).
     pub nb: usize,
     pub nz: usize,
-    /// Per arm, `cells[k * nb + j]` for the cell j across, k up.
+    /// Per arm, `cells[k * nb + j]` for the cell j across, k up: whether the head centre
+    /// reaches the line along the rail through the cell's centre at any x.
     pub cells: [Vec<bool>; 2],
+    /// Per arm, the x intervals (rail frame, rail at 0) the head centre reaches along each
+    /// of those lines, for sections at one face plane.
+    pub lines: [LineReach; 2],
+}
+
+/// The reachable intervals along each line of a grid, stored flat.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct LineReach {
+    /// Line i's intervals are `intervals[start[i]..start[i + 1]]`.
+    start: Vec<u32>,
+    intervals: Vec<[f64; 2]>,
+}
+
+impl LineReach {
+    /// The lines' intervals, in line order.
+    pub fn from_lines<'a>(lines: impl Iterator<Item = &'a Vec<[f64; 2]>>) -> LineReach {
+        let mut reach = LineReach { start: vec![0], intervals: Vec::new() };
+        for line in lines {
+            reach.intervals.extend_from_slice(line);
+            reach.start.push(reach.intervals.len() as u32);
+        }
+        reach
+    }
+
+    /// The sorted, disjoint x intervals along line `i`.
+    pub fn line(&self, i: usize) -> &[[f64; 2]] {
+        &self.intervals[self.start[i] as usize..self.start[i + 1] as usize]
+    }
+
+    /// The smallest and largest x reached on any line.
+    pub fn x_range(&self) -> Option<[f64; 2]> {
+        let lo = self.intervals.iter().map(|i| i[0]).reduce(f64::min)?;
+        let hi = self.intervals.iter().map(|i| i[1]).reduce(f64::max)?;
+        Some([lo, hi])
+    }
+
+    /// Whether the head centre reaches line `i` at the plane x = `face` with the rail
+    /// anywhere in [0, `travel`] (it carries the arm forward, so the arm's own x is in
+    /// [face − travel, face]).
+    pub fn reaches(&self, i: usize, face: f64, travel: f64) -> bool {
+        self.line(i).iter().any(|&[lo, hi]| lo <= face && face - travel <= hi)
+    }
 }
 
 /// Everything the workspace analysis gives.

@@ -5,7 +5,7 @@
 use rayon::prelude::*;
 
 use crate::workspace::reach::{Reach, intersection, swept, union};
-use crate::workspace::{ExactGrid, Location, Projection, SetVolumes};
+use crate::workspace::{ExactGrid, LineReach, Location, Projection, SetVolumes};
 
 /// Centres (i + 0.5)·h in [lo, hi]: (first i, how many).
 pub(super) fn centres_in(lo: f64, hi: f64, h: f64) -> (i64, i64) {
@@ -86,7 +86,7 @@ pub(super) fn exact_grids(
     let (bs, zs) = (lattice(lines[0][0], lines[0][1], h), lattice(lines[1][0], lines[1][1], h));
     let nb = (bs.end - bs.start) as usize;
     // one layer of lines at a time, in parallel; totals summed in layer order
-    type Layer = ([[Tally; 4]; 2], [Vec<bool>; 2]);
+    type Layer = ([[Tally; 4]; 2], [Vec<Vec<[f64; 2]>>; 2]);
     let layers: Vec<Layer> = zs
         .clone()
         .into_par_iter()
@@ -94,13 +94,13 @@ pub(super) fn exact_grids(
             let z = (k as f64 + 0.5) * h;
             let mut tallies = [[Tally::default(); 4]; 2];
             let width = if project { nb } else { 0 };
-            let mut hit = [vec![false; width], vec![false; width]];
-            for (jj, j) in bs.clone().enumerate() {
+            let mut hit: [Vec<Vec<[f64; 2]>>; 2] = [Vec::with_capacity(width), Vec::with_capacity(width)];
+            for j in bs.clone() {
                 let b = (j as f64 + 0.5) * h;
                 let lines = reaches.each_ref().map(|r| r.intervals(b, z));
                 if project {
                     for a in 0..2 {
-                        hit[a][jj] = !lines[a].is_empty();
+                        hit[a].push(lines[a].clone());
                     }
                 }
                 for (t, &travel) in tallies.iter_mut().zip(&travels) {
@@ -140,7 +140,8 @@ pub(super) fn exact_grids(
         z0: zs.start as f64 * h,
         nb,
         nz: layers.len(),
-        cells: [0, 1].map(|a| layers.iter().flat_map(|(_, hit)| hit[a].iter().copied()).collect()),
+        cells: [0, 1].map(|a| layers.iter().flat_map(|(_, hit)| hit[a].iter().map(|l| !l.is_empty())).collect()),
+        lines: [0, 1].map(|a| LineReach::from_lines(layers.iter().flat_map(|(_, hit)| hit[a].iter()))),
     });
     (grids, projection)
 }

@@ -8,7 +8,7 @@ use serde::Serialize;
 use crate::io::output::ReportError;
 use crate::io::output::Staging;
 use crate::io::plot::{Panel, PlotError, Series, panels_svg};
-use crate::workspace::section::{Arch, Coverage, HeadSize, Rectangle, SectionFit};
+use crate::workspace::section::{Arch, Coverage, FaceSections, HeadSize, Rectangle, SectionFit, at_one_face};
 use crate::workspace::{Location, ModeResult, SetVolumes, Workspace, WorkspaceMode, round_sig};
 
 /// The paper's single-arm mode-2 / mode-1 volume ratio ("174.2 % larger", Sec. 5.2).
@@ -21,22 +21,31 @@ pub const PAPER_DUAL_ARM: (f64, f64) = (5.2, 4.0);
 /// Head centres drawn per series in a figure.
 const PLOT_POINTS: usize = 3000;
 
-/// The largest sections of each arm and of both, on the dilated projection.
+/// The largest sections of each arm and of both: cut at one face plane, per mode; and,
+/// for the figure only, over the projection along every x.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Sections {
     pub head: HeadSize,
     pub arch_ratio: f64,
-    /// Left, right, both.
+    /// Per mode (1, 2), left, right, both: the largest sections cut at one face plane.
+    pub at_one_face: [[FaceSections; 3]; 2],
+    /// Left, right, both: the projection over every x dilated by the head radius (what
+    /// no single face has; a figure, not a section claim).
     pub coverage: [Coverage; 3],
     pub fits: [SectionFit; 3],
 }
 
 impl Sections {
-    /// Dilates the workspace's projection by the head's inscribed radius and fits the sections.
+    /// The sections at one face plane in both modes (mode 2 over the workspace's rail
+    /// travel), and the dilated projection over every x with its fits.
     pub fn of(workspace: &Workspace, head: HeadSize, arch_ratio: f64) -> Sections {
+        let travels = [0.0, workspace.spec.rail_travel];
+        let at_one_face = travels.map(|travel| {
+            [0, 1, 2].map(|set| at_one_face(&workspace.projection, set, head.inscribed, travel, arch_ratio))
+        });
         let coverage = [0, 1, 2].map(|set| Coverage::of(&workspace.projection, set, head.inscribed));
         let fits = coverage.each_ref().map(|c| c.fit(arch_ratio));
-        Sections { head, arch_ratio, coverage, fits }
+        Sections { head, arch_ratio, at_one_face, coverage, fits }
     }
 }
 
@@ -172,6 +181,37 @@ pub struct FitSummary {
     pub arch: Option<ArchSummary>,
 }
 
+/// The largest sections of one set cut at one face plane, each with its plane.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct FaceSummary {
+    pub rectangle: Option<RectangleSummary>,
+    /// The face plane x of the rectangle, base frame B at the start (rail at 0), m.
+    pub rectangle_face_x_m: Option<f64>,
+    pub arch: Option<ArchSummary>,
+    pub arch_face_x_m: Option<f64>,
+}
+
+impl From<&FaceSections> for FaceSummary {
+    fn from(f: &FaceSections) -> Self {
+        FaceSummary {
+            rectangle: f.rectangle.map(|(_, r)| r.into()),
+            rectangle_face_x_m: f.rectangle.map(|(x, _)| x),
+            arch: f.arch.map(|(_, a)| a.into()),
+            arch_face_x_m: f.arch.map(|(x, _)| x),
+        }
+    }
+}
+
+/// Left, right and both at one face plane, in one mode.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ModeSections {
+    pub mode: &'static str,
+    pub rail_travel_m: f64,
+    pub left: FaceSummary,
+    pub right: FaceSummary,
+    pub both: FaceSummary,
+}
+
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct PaperSection {
     pub width_m: f64,
@@ -184,12 +224,24 @@ pub struct SectionsSummary {
     pub cell_m: f64,
     pub head_radius_m: f64,
     pub arch_rule: String,
-    pub left: FitSummary,
-    pub right: FitSummary,
-    pub both: FitSummary,
+    /// The sections: the largest cut at one face plane, in mode 1 and mode 2.
+    pub at_one_face: Vec<ModeSections>,
+    pub cell_rule: &'static str,
+    /// The projection over every x dilated by the head radius and its largest sections:
+    /// a figure of where the heads reach, not a section one face can have.
+    pub over_every_x: ProjectionSummary,
     pub paper_single_arm: PaperSection,
     pub paper_dual_arm: PaperSection,
     pub note: String,
+}
+
+/// The projection over every x and the blocks it holds (not sections of one face).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ProjectionSummary {
+    pub left: FitSummary,
+    pub right: FitSummary,
+    pub both: FitSummary,
+    pub note: &'static str,
 }
 
 /// summary.json.
@@ -289,19 +341,35 @@ impl WorkspaceSummary {
             seed: workspace.spec.seed,
             modes,
             sections: SectionsSummary {
-                plane: "y-z, looking along the rail; the same in both modes (the rail moves the sets along the line of sight)",
+                plane: "y-z, looking along the rail, at one face plane x: in mode 1 the heads that reach that plane, in mode 2 those that reach it with the rail anywhere in its travel (the face fixed, the machine advancing)",
                 cell_m: workspace.projection.cell,
                 head_radius_m: sections.head.inscribed,
                 arch_rule: format!(
                     "vertical walls under a circular arch through their tops, rise = {} x width",
                     sections.arch_ratio
                 ),
-                left: fit(0),
-                right: fit(1),
-                both: fit(2),
+                at_one_face: workspace
+                    .modes
+                    .iter()
+                    .zip(&sections.at_one_face)
+                    .map(|(m, sets)| ModeSections {
+                        mode: m.mode.name(),
+                        rail_travel_m: if m.mode == WorkspaceMode::Mode1 { 0.0 } else { workspace.spec.rail_travel },
+                        left: (&sets[0]).into(),
+                        right: (&sets[1]).into(),
+                        both: (&sets[2]).into(),
+                    })
+                    .collect(),
+                cell_rule: "a cell counts when it lies wholly inside the disc of the head radius about a head centre reaching the plane (its centre within r - 0.707 x cell of a reachable line's centre); conservative by up to about a cell at each side",
+                over_every_x: ProjectionSummary {
+                    left: fit(0),
+                    right: fit(1),
+                    both: fit(2),
+                    note: "every cell that a head centre reaches at some x, dilated by the head radius: a reach figure; no single face can have these sections",
+                },
                 paper_single_arm: PaperSection { width_m: PAPER_SINGLE_ARM.0, height_m: PAPER_SINGLE_ARM.1 },
                 paper_dual_arm: PaperSection { width_m: PAPER_DUAL_ARM.0, height_m: PAPER_DUAL_ARM.1 },
-                note: "a section fits when every cell whose centre lies inside it is covered by the head centres' projection dilated by the head radius; the paper gives its sections without a rule".into(),
+                note: "the paper gives its sections without a rule or a face position".into(),
             },
         }
     }
@@ -519,31 +587,49 @@ pub fn text(summary: &WorkspaceSummary) -> String {
     let s = &summary.sections;
     let _ = writeln!(
         out,
-        "sections looking along the rail (head radius {} m, cells {} m; arches: {}):",
+        "sections cut at one face plane x, looking along the rail (head radius {} m, cells {} m; arches: {}):",
         s.head_radius_m, s.cell_m, s.arch_rule
     );
-    for (name, fit, paper) in [
-        ("left", &s.left, &s.paper_single_arm),
-        ("right", &s.right, &s.paper_single_arm),
-        ("both", &s.both, &s.paper_dual_arm),
-    ] {
-        let rect = fit.rectangle.as_ref().map_or("none".to_string(), |r| {
-            format!(
-                "{:.2} x {:.2} m ({:.1} m²) at y {:.2}..{:.2}, z {:.2}..{:.2}",
-                r.width_m, r.height_m, r.area_m2, r.y_m[0], r.y_m[1], r.z_m[0], r.z_m[1]
-            )
-        });
-        let arch = fit.arch.as_ref().map_or("none".to_string(), |a| {
-            format!(
-                "{:.2} x {:.2} m (walls {:.2} + rise {:.2}, {:.1} m²) centred at y {:.2}, floor z {:.2}",
-                a.width_m, a.height_m, a.wall_height_m, a.rise_m, a.area_m2, a.centre_y_m, a.floor_z_m
-            )
-        });
-        let _ = writeln!(
-            out,
-            "  {name:<6}rectangle {rect}\n        arch      {arch}\n        paper     {} x {} m",
-            paper.width_m, paper.height_m
-        );
+    let at = |x: Option<f64>| x.map_or(String::new(), |x| format!(" at the face x = {x:.3}"));
+    for m in &s.at_one_face {
+        let _ = writeln!(out, "  {} (rail travel {} m):", m.mode, m.rail_travel_m);
+        for (name, fit, paper) in [
+            ("left", &m.left, &s.paper_single_arm),
+            ("right", &m.right, &s.paper_single_arm),
+            ("both", &m.both, &s.paper_dual_arm),
+        ] {
+            let rect = fit.rectangle.as_ref().map_or("none".to_string(), |r| {
+                format!(
+                    "{:.2} x {:.2} m ({:.1} m²) at y {:.2}..{:.2}, z {:.2}..{:.2}",
+                    r.width_m, r.height_m, r.area_m2, r.y_m[0], r.y_m[1], r.z_m[0], r.z_m[1]
+                )
+            });
+            let arch = fit.arch.as_ref().map_or("none".to_string(), |a| {
+                format!(
+                    "{:.2} x {:.2} m (walls {:.2} + rise {:.2}, {:.1} m²) centred at y {:.2}, floor z {:.2}",
+                    a.width_m, a.height_m, a.wall_height_m, a.rise_m, a.area_m2, a.centre_y_m, a.floor_z_m
+                )
+            });
+            let _ = writeln!(
+                out,
+                "    {name:<6}rectangle {rect}{}\n          arch      {arch}{}\n          paper     {} x {} m",
+                at(fit.rectangle_face_x_m),
+                at(fit.arch_face_x_m),
+                paper.width_m,
+                paper.height_m
+            );
+        }
     }
+    let rect = |f: &FitSummary| {
+        f.rectangle.as_ref().map_or("none".into(), |r| format!("{:.2} x {:.2} m", r.width_m, r.height_m))
+    };
+    let p = &s.over_every_x;
+    let _ = writeln!(
+        out,
+        "  over every x (a reach figure, not a section of one face): left {}, right {}, both {}",
+        rect(&p.left),
+        rect(&p.right),
+        rect(&p.both)
+    );
     out
 }

@@ -1,6 +1,17 @@
 //! (`Projection`, head radius) ⇒ `Sections`: the laneway cross-sections each arm alone
 //! and both together can cut, looking along the rail.
 //!
+//! A section is cut at one face: `at_one_face` finds, over the face planes x across the
+//! rail, the largest rectangle and arch covered at a single plane, by the head centres
+//! that reach that plane (mode 1), or reach it with the rail anywhere in its travel (mode
+//! 2, the face fixed while the machine advances), and reports that x. There a cell
+//! counts only when it lies wholly inside the disc of the head's radius about a head
+//! centre that reaches the plane: a cell centre within r − (√2/2)·cell of a reachable
+//! line centre. The rule is conservative: the union of several discs can cover a cell
+//! none holds whole, so a section's sides may come out up to about one cell (plus the
+//! √2/2 margin) short. The projection over every x (`Coverage::of`) is kept as a
+//! figure: it is what no single face can have.
+//!
 //! The projection of the head centres is dilated by the cutter head's radius: the
 //! rotating drum fills the gaps between passes (Sec. 5.2), and whatever the boom's
 //! direction the drum contains the ball of that radius about its centre, so it cuts
@@ -159,15 +170,21 @@ impl Coverage {
     pub fn fit(&self, arch_ratio: f64) -> SectionFit {
         let h = self.cell;
         let covered_area = self.cells.iter().filter(|&&c| c).count() as f64 * h * h;
-        let rectangle = largest_rectangle(&self.cells, self.nb, self.nz).map(|(j, k, w, hgt)| Rectangle {
+        let rectangle = largest_rectangle(&self.cells, self.nb, self.nz).map(|r| self.rectangle(r));
+        let arch = self.largest_arch(arch_ratio);
+        SectionFit { rectangle, arch, covered_area }
+    }
+
+    /// The section of a block of cells (column, row, width, height).
+    fn rectangle(&self, (j, k, w, hgt): (usize, usize, usize, usize)) -> Rectangle {
+        let h = self.cell;
+        Rectangle {
             width: w as f64 * h,
             height: hgt as f64 * h,
             area: (w * hgt) as f64 * h * h,
             b: [self.b0 + j as f64 * h, self.b0 + (j + w) as f64 * h],
             z: [self.z0 + k as f64 * h, self.z0 + (k + hgt) as f64 * h],
-        });
-        let arch = self.largest_arch(arch_ratio);
-        SectionFit { rectangle, arch, covered_area }
+        }
     }
 
     /// The largest straight-wall arch: over every centre line (a cell centre or a cell
@@ -290,6 +307,106 @@ impl Coverage {
             })
             .map(|(_, arch)| arch)
     }
+}
+
+/// The largest sections cut at one face plane, each with its plane.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FaceSections {
+    /// The largest rectangle and the face plane x (rail frame, rail at 0) it is cut at.
+    pub rectangle: Option<(f64, Rectangle)>,
+    /// The largest arch and its face plane x.
+    pub arch: Option<(f64, Arch)>,
+}
+
+impl Coverage {
+    /// The cells of a grid every `step` lines of the projection's that lie wholly inside
+    /// the discs of `radius` about the head centres of `set` (0 left, 1 right, 2 both)
+    /// reaching the plane x = `face` with the rail anywhere in [0, `travel`].
+    pub fn at_face(projection: &Projection, set: usize, radius: f64, face: f64, travel: f64, step: usize) -> Coverage {
+        let (h, cell) = (projection.cell, projection.cell * step as f64);
+        let (nb_lines, nz_lines) = (projection.nb.div_ceil(step), projection.nz.div_ceil(step));
+        let inner = (radius - cell * std::f64::consts::FRAC_1_SQRT_2).max(0.0);
+        let grow = (inner / cell).ceil() as usize + 1;
+        let (nb, nz) = (nb_lines + 2 * grow, nz_lines + 2 * grow);
+        let mut seeds = vec![false; nb * nz];
+        let arms: &[usize] = match set {
+            0 => &[0],
+            1 => &[1],
+            _ => &[0, 1],
+        };
+        for k in 0..nz_lines {
+            for j in 0..nb_lines {
+                let line = k * step * projection.nb + j * step;
+                seeds[(k + grow) * nb + j + grow] =
+                    arms.iter().any(|&a| projection.lines[a].reaches(line, face, travel));
+            }
+        }
+        // the coarse cells are centred on the lines they keep
+        let offset = 0.5 * h - 0.5 * cell - grow as f64 * cell;
+        Coverage {
+            cell,
+            b0: projection.b0 + offset,
+            z0: projection.z0 + offset,
+            nb,
+            nz,
+            cells: dilate(&seeds, nb, nz, inner / cell),
+        }
+    }
+}
+
+/// Lines of the projection a cell of the coarse search holds (4: 0.1 m at 0.025 m).
+const COARSE: usize = 4;
+
+/// The largest rectangle and arch of `set` cut at one face plane, for a rail travel of
+/// `travel` (0: mode 1): every plane 4 cells apart on a grid 4 times coarser first, then
+/// the best of each within 4 cells of it on the full grid. Ties go to the plane of lower x.
+pub fn at_one_face(projection: &Projection, set: usize, radius: f64, travel: f64, arch_ratio: f64) -> FaceSections {
+    let h = projection.cell;
+    let arms: &[usize] = match set {
+        0 => &[0],
+        1 => &[1],
+        _ => &[0, 1],
+    };
+    let Some([lo, hi]) =
+        arms.iter().filter_map(|&a| projection.lines[a].x_range()).reduce(|a, b| [a[0].min(b[0]), a[1].max(b[1])])
+    else {
+        return FaceSections { rectangle: None, arch: None };
+    };
+    let hi = hi + travel;
+    let coarse = COARSE as f64 * h;
+    let planes: Vec<f64> = (0..=((hi - lo) / coarse).ceil() as usize).map(|i| lo + i as f64 * coarse).collect();
+    // the larger area, the first plane on a tie
+    fn best<T>(found: Vec<Option<(f64, f64, T)>>) -> Option<(f64, T)> {
+        found
+            .into_iter()
+            .flatten()
+            .fold(None, |acc: Option<(f64, f64, T)>, x| match &acc {
+                Some(a) if a.0 >= x.0 => acc,
+                _ => Some(x),
+            })
+            .map(|(_, face, t)| (face, t))
+    }
+    let rectangle_at = |face: f64, step: usize| {
+        let coverage = Coverage::at_face(projection, set, radius, face, travel, step);
+        largest_rectangle(&coverage.cells, coverage.nb, coverage.nz).map(|r| (face, coverage.rectangle(r)))
+    };
+    let arch_at = |face: f64, step: usize| {
+        let coverage = Coverage::at_face(projection, set, radius, face, travel, step);
+        coverage.largest_arch(arch_ratio).map(|a| (a.area, face, a))
+    };
+    // the coarse search
+    let coarse_rect = best(planes.par_iter().map(|&f| rectangle_at(f, COARSE).map(|(f, r)| (r.area, f, r))).collect());
+    let coarse_arch = best(planes.par_iter().map(|&f| arch_at(f, COARSE)).collect());
+    // refined near the best plane of each
+    let near = |centre: f64, every: usize| -> Vec<f64> {
+        let n = COARSE / every;
+        (0..=2 * n).map(|i| centre + (i as f64 - n as f64) * every as f64 * h).collect()
+    };
+    let rectangle = coarse_rect.and_then(|(face, _)| {
+        best(near(face, 1).par_iter().map(|&f| rectangle_at(f, 1).map(|(f, r)| (r.area, f, r))).collect())
+    });
+    let arch = coarse_arch.and_then(|(face, _)| best(near(face, 2).par_iter().map(|&f| arch_at(f, 1)).collect()));
+    FaceSections { rectangle, arch }
 }
 
 /// Radius of a circular arch of span `width` and rise `rise`.

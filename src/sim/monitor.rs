@@ -105,13 +105,29 @@ pub struct Closest {
 }
 
 /// The smallest distances at one control step.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct ClearanceSample {
     pub t: f64,
     pub arm_arm: f64,
     /// `None` without a laneway.
     pub arm_wall: Option<f64>,
     pub arm_platform: f64,
+    /// Per kind of pair (`Between::ALL` order), the closest pair then, when its distance
+    /// was computed exactly (not only bounded).
+    pub closest: [Option<StepClosest>; 3],
+}
+
+/// The closest pair of one kind at one control step.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StepClosest {
+    /// The (left-arm, or arm) link's index in `Robot::links`.
+    pub link: usize,
+    /// The other link, or the surface.
+    pub other: String,
+    pub distance: f64,
+    /// The closest points, root frame, m.
+    pub point: [f64; 3],
+    pub other_point: [f64; 3],
 }
 
 /// Everything the monitor found in a run.
@@ -488,6 +504,7 @@ impl Monitor {
             2.0 * moved > self.smallest_radius
         });
         let mut step_min = [f32::INFINITY; 3];
+        let mut step_closest: [Option<(usize, Vector, Vector)>; 3] = [None, None, None];
         for p in 0..self.pairs.len() {
             let between = self.pairs[p].between;
             let k = between as usize;
@@ -517,17 +534,28 @@ impl Monitor {
                 };
                 *self.report.min_mut(between) = Some(closest);
             }
-            if !cutting {
-                step_min[k] = step_min[k].min(dist);
+            if !cutting && dist < step_min[k] {
+                step_min[k] = dist;
+                step_closest[k] = (needed || swept.is_some()).then_some((p, pa, pb));
             }
             self.update_episodes(p, t, at, dist, pa, pb);
         }
         if sample {
+            let closest = std::array::from_fn(|k| {
+                step_closest[k].map(|(p, pa, pb)| StepClosest {
+                    link: self.pairs[p].a,
+                    other: self.other_name(p),
+                    distance: step_min[k] as f64,
+                    point: to_f64(pa),
+                    other_point: to_f64(pb),
+                })
+            });
             self.report.series.push(ClearanceSample {
                 t,
                 arm_arm: step_min[0] as f64,
                 arm_wall: (!self.surfaces.is_empty()).then_some(step_min[1] as f64),
                 arm_platform: step_min[2] as f64,
+                closest,
             });
         }
         match &mut self.previous {

@@ -12,10 +12,12 @@
 //! - [`random`], [`batch_fk`], [`reach`] ⇒ [`workspace`] ⇒ [`section`] ⇒ [`workspace_report`]:
 //!   the associated workspace (Algorithm 1 and an exact grid) and the sections it covers
 //! - [`plan`]: a section ⇒ a cutting cycle (S paths, joint points, timing) as a scenario
+//! - [`cutter`]: a drum's picks, pose and motion against the rock ⇒ its force, torque and drive power
 
 pub mod batch_fk;
 pub(crate) mod chain;
 pub mod controller;
+pub mod cutter;
 pub mod error;
 pub mod guard;
 pub mod ik;

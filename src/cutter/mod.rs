@@ -4,7 +4,10 @@
 //! the force of Evans (1984) or Goktan (1997) (`shared/design/cutting-notes.md`):
 //!
 //! - [`spec`]: scenario text ⇒ `CutterSpec`, `PickSpec`, checked by `validate`
+//! - [`layout`]: `PickSpec` ⇒ `Layout`, the picks' tips, normals and cutting lines in the drum frame
 
+pub mod layout;
 pub mod spec;
 
+pub use layout::{Face, Layout, Pick};
 pub use spec::{CutterSpec, PickModel, PickSpec};

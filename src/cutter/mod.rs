@@ -5,9 +5,12 @@
 //!
 //! - [`spec`]: scenario text ⇒ `CutterSpec`, `PickSpec`, checked by `validate`
 //! - [`layout`]: `PickSpec` ⇒ `Layout`, the picks' tips, normals and cutting lines in the drum frame
+//! - [`force`]: (rock strength, chip depth, pick angles) ⇒ one pick's FC and FN
 
+pub mod force;
 pub mod layout;
 pub mod spec;
 
+pub use force::{ForceLaw, PickForce, evans_peak, goktan_peak};
 pub use layout::{Face, Layout, Pick};
 pub use spec::{CutterSpec, PickModel, PickSpec};

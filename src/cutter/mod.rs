@@ -6,11 +6,17 @@
 //! - [`spec`]: scenario text ⇒ `CutterSpec`, `PickSpec`, checked by `validate`
 //! - [`layout`]: `PickSpec` ⇒ `Layout`, the picks' tips, normals and cutting lines in the drum frame
 //! - [`force`]: (rock strength, chip depth, pick angles) ⇒ one pick's FC and FN
+//! - [`drum`]: `CutterSpec` ⇒ `Cutter`, the spec in SI with its layout
+//! - [`load`]: (`Cutter`, pose, velocities, spin angle, `RockAt`) ⇒ `DrumLoad`
 
+pub mod drum;
 pub mod force;
 pub mod layout;
+pub mod load;
 pub mod spec;
 
+pub use drum::Cutter;
 pub use force::{ForceLaw, PickForce, evans_peak, goktan_peak};
 pub use layout::{Face, Layout, Pick};
+pub use load::{DrumLoad, RockAt, drum_load};
 pub use spec::{CutterSpec, PickModel, PickSpec};

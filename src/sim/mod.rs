@@ -13,6 +13,7 @@
 //! - [`controller`]: (`JointState`, `Reference`) ⇒ `Command` (Eq. 10)
 //! - [`plant`]: `Command` ⇒ rapier joint motors ⇒ `JointState`
 //! - [`laneway`]: `LanewaySpec` ⇒ the rock surfaces as parry shapes
+//! - [`cutter`]: (drum pose and motion, rock) ⇒ the pick forces on a cutter drum
 //! - [`monitor`]: link poses ⇒ arm–arm and arm–wall events and minima
 //! - [`run`]: `Model` ⇒ `Run`, the loop
 //! - [`summary`]: `Run` ⇒ `Summary`, the figures a run is judged by
@@ -23,6 +24,7 @@ pub mod trajectory;
 pub mod controller;
 pub mod plant;
 pub mod laneway;
+pub mod cutter;
 pub mod monitor;
 pub mod run;
 pub mod summary;

@@ -5,6 +5,13 @@
 //! version or a platform: `rand` reserves the right to change its generators and its
 //! float conversion. A chunk's generator depends only on (seed, stream, chunk), so work
 //! split into chunks gives the same numbers whichever thread draws them.
+//!
+//! [`Xoshiro256PlusPlus`] also implements `rand`'s core trait (`rand::TryRng`, so
+//! `rand::Rng`), for code that wants `rand`'s distributions over this stream; the
+//! project's own draws call [`Xoshiro256PlusPlus::next_u64`] and
+//! [`Xoshiro256PlusPlus::next_f64`], whose numbers no `rand` version can change.
+
+use std::convert::Infallible;
 
 /// SplitMix64: a 64-bit state advanced by the golden-ratio increment, then mixed.
 #[derive(Clone, Debug)]
@@ -81,6 +88,27 @@ impl Xoshiro256PlusPlus {
     }
 }
 
+/// `rand`'s view of the stream: `next_u64` is ours, `next_u32` its upper half (the
+/// better bits of Xoshiro256++, as its authors advise), bytes little-endian.
+impl rand::TryRng for Xoshiro256PlusPlus {
+    type Error = Infallible;
+
+    #[inline]
+    fn try_next_u32(&mut self) -> Result<u32, Infallible> {
+        Ok((Xoshiro256PlusPlus::next_u64(self) >> 32) as u32)
+    }
+
+    #[inline]
+    fn try_next_u64(&mut self) -> Result<u64, Infallible> {
+        Ok(Xoshiro256PlusPlus::next_u64(self))
+    }
+
+    #[inline]
+    fn try_fill_bytes(&mut self, dst: &mut [u8]) -> Result<(), Infallible> {
+        rand::rand_core::utils::fill_bytes_via_next_word(dst, || Ok(Xoshiro256PlusPlus::next_u64(self)))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -123,5 +151,21 @@ mod tests {
         assert_ne!(base, first(1, 1, 0));
         assert_ne!(base, first(2, 0, 0));
         assert_eq!(base, first(1, 0, 0));
+    }
+
+    #[test]
+    fn rand_sees_the_same_stream() {
+        use rand::{Rng, RngExt};
+        let mut ours = Xoshiro256PlusPlus::from_state([1, 2, 3, 4]);
+        let mut theirs = Xoshiro256PlusPlus::from_state([1, 2, 3, 4]);
+        assert_eq!(Rng::next_u64(&mut theirs), ours.next_u64(), "next_u64 through rand");
+        assert_eq!(Rng::next_u32(&mut theirs), (ours.next_u64() >> 32) as u32, "next_u32: the upper half");
+        let mut bytes = [0u8; 12];
+        Rng::fill_bytes(&mut theirs, &mut bytes);
+        let (a, b) = (ours.next_u64().to_le_bytes(), ours.next_u64().to_le_bytes());
+        assert_eq!(bytes[..8], a, "fill_bytes: first word, little-endian");
+        assert_eq!(bytes[8..], b[..4], "fill_bytes: the start of the second word");
+        let x: f64 = theirs.random_range(2.0..3.0);
+        assert!((2.0..3.0).contains(&x), "a rand distribution over our stream: {x}");
     }
 }

@@ -12,6 +12,8 @@
 //! - [`random`], [`batch_fk`], [`reach`] ⇒ [`workspace`] ⇒ [`section`] ⇒ [`workspace_report`]:
 //!   the associated workspace (Algorithm 1 and an exact grid) and the sections it covers
 //! - [`plan`]: a section ⇒ a cutting cycle (S paths, joint points, timing) as a scenario
+//! - [`rock`]: `RockSpec` ⇒ the rock ahead of the face (strata, strength field), what the
+//!   drums remove from it (`Face::cut`) and the forming quality of the section left
 
 pub mod batch_fk;
 pub(crate) mod chain;
@@ -32,6 +34,7 @@ pub mod random;
 pub mod reach;
 pub mod report;
 pub mod robot;
+pub mod rock;
 pub mod scenario;
 pub mod section;
 pub mod sim;

@@ -6,6 +6,7 @@
 //! float conversion. A chunk's generator depends only on (seed, stream, chunk), so work
 //! split into chunks gives the same numbers whichever thread draws them.
 //!
+//! [`Xoshiro256PlusPlusX8`] steps eight generators at once, for vectorised code.
 //! [`Xoshiro256PlusPlus`] also implements `rand`'s core trait (`rand::TryRng`, so
 //! `rand::Rng`), for code that wants `rand`'s distributions over this stream; the
 //! project's own draws call [`Xoshiro256PlusPlus::next_u64`] and
@@ -88,6 +89,39 @@ impl Xoshiro256PlusPlus {
     }
 }
 
+/// Eight Xoshiro256++ generators stepped together: lane k gives the numbers generator k
+/// would alone, and the loop over the lanes compiles to vector instructions.
+#[derive(Clone, Debug)]
+pub struct Xoshiro256PlusPlusX8 {
+    /// Word w of lane k's state at s[w][k].
+    s: [[u64; 8]; 4],
+}
+
+impl Xoshiro256PlusPlusX8 {
+    /// The eight generators, side by side.
+    pub fn new(lanes: [Xoshiro256PlusPlus; 8]) -> Xoshiro256PlusPlusX8 {
+        Xoshiro256PlusPlusX8 { s: std::array::from_fn(|w| std::array::from_fn(|k| lanes[k].s[w])) }
+    }
+
+    /// The next number of every lane.
+    #[inline(always)]
+    pub fn next_u64(&mut self) -> [u64; 8] {
+        let mut result = [0u64; 8];
+        let [s0, s1, s2, s3] = &mut self.s;
+        for k in 0..8 {
+            result[k] = s0[k].wrapping_add(s3[k]).rotate_left(23).wrapping_add(s0[k]);
+            let t = s1[k] << 17;
+            s2[k] ^= s0[k];
+            s3[k] ^= s1[k];
+            s1[k] ^= s2[k];
+            s0[k] ^= s3[k];
+            s2[k] ^= t;
+            s3[k] = s3[k].rotate_left(45);
+        }
+        result
+    }
+}
+
 /// `rand`'s view of the stream: `next_u64` is ours, `next_u32` its upper half (the
 /// better bits of Xoshiro256++, as its authors advise), bytes little-endian.
 impl rand::TryRng for Xoshiro256PlusPlus {
@@ -151,6 +185,19 @@ mod tests {
         assert_ne!(base, first(1, 1, 0));
         assert_ne!(base, first(2, 0, 0));
         assert_eq!(base, first(1, 0, 0));
+    }
+
+    #[test]
+    fn eight_lanes_give_eight_generators_numbers() {
+        let alone: [Xoshiro256PlusPlus; 8] = std::array::from_fn(|k| Xoshiro256PlusPlus::for_chunk(3, 9, k as u64));
+        let mut lanes = Xoshiro256PlusPlusX8::new(alone.clone());
+        let mut alone = alone;
+        for step in 0..1000 {
+            let together = lanes.next_u64();
+            for (k, rng) in alone.iter_mut().enumerate() {
+                assert_eq!(together[k], rng.next_u64(), "step {step}, lane {k}");
+            }
+        }
     }
 
     #[test]

@@ -4,16 +4,19 @@
 //! - [`spec`]: RON ⇒ `RockSpec`, `MaterialSpec`, `LayerSpec`, `FieldSpec`, and their checks
 //! - [`material`]: material specs ⇒ `Material` in SI; layers ⇒ `Strata` (the rock at a height)
 //! - [`field`]: (`FieldSpec`, the rock block) ⇒ `StrengthField`, a correlated lognormal multiplier
+//! - [`face`]: `RockModel` (immutable) and `Face` (state) ⇒ what a swept drum removes, as `Cut`
 //! - `lanes`: a kernel ⇒ its result, run with the widest vector instructions the processor has
 //!
 //! From the rest of the crate the module uses only `crate::random` (and, for its drums'
 //! poses, `crate::robot::Pose`).
 
+pub mod face;
 pub mod field;
 mod lanes;
 pub mod material;
 pub mod spec;
 
+pub use face::{CellRect, Cut, Drum, Face, Grid, RockModel};
 pub use field::StrengthField;
 pub use material::{Material, Strata};
 pub use spec::{FieldSpec, LayerSpec, MaterialSpec, RockSpec};

@@ -1,0 +1,343 @@
+//! (`RockModel`, `Face`, `DesignSection`, a station x) ⇒ `Quality`: under- and overbreak, face relief and the cut area, at the end of a run.
+//!
+//! At the station x_s a cell is open if its surface lies beyond x_s, and inside the
+//! design section if its centre is (signed distance ≥ 0). Underbreak is the rock left
+//! inside the section (inside, not open), overbreak the rock taken outside it (open,
+//! outside), as survey software reports them per section (cutting-notes §6). Their
+//! depths are measured at the cell centres, plus half a cell for the cell's own extent.
+
+use serde::Serialize;
+
+use super::face::{CellRect, Face, RockModel};
+
+/// The design section of the laneway, constant along x: walls at center_y ± width/2 from
+/// the floor up to the springing line floor + wall_height, and over them a roof, flat, or
+/// a circular arch through both wall tops rising `arch_rise` at the centre line.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct DesignSection {
+    /// y in W of the centre line, m.
+    pub center_y: f64,
+    /// Distance between the walls, m.
+    pub width: f64,
+    /// z in W of the floor, m.
+    pub floor: f64,
+    /// Height of the walls above the floor, m.
+    pub wall_height: f64,
+    /// Rise of the arch above the wall tops, m, at most width/2 (0: a rectangle).
+    pub arch_rise: f64,
+}
+
+impl DesignSection {
+    /// Checks the numbers: finite, positive width and wall height, a rise in [0, width/2].
+    pub fn validate(&self) -> Result<(), String> {
+        let numbers = [self.center_y, self.width, self.floor, self.wall_height, self.arch_rise];
+        if !numbers.iter().all(|v| v.is_finite()) {
+            return Err(format!("the design section {self:?} has a number that is not finite"));
+        }
+        if !(self.width > 0.0 && self.wall_height > 0.0) {
+            return Err(format!(
+                "the design section's width {} m and wall height {} m must be > 0",
+                self.width, self.wall_height
+            ));
+        }
+        if !(self.arch_rise >= 0.0 && self.arch_rise <= self.width / 2.0) {
+            return Err(format!(
+                "the design section's arch rise {} m must lie in [0, width/2 = {} m]",
+                self.arch_rise,
+                self.width / 2.0
+            ));
+        }
+        Ok(())
+    }
+
+    /// z of the springing line (the wall tops), m.
+    pub fn springing(&self) -> f64 {
+        self.floor + self.wall_height
+    }
+
+    /// The arch's circle as (z of its centre, radius), m, its centre on the centre line;
+    /// none for a rectangle. Through the wall tops (±w/2, 0) and the crown (0, rise),
+    /// relative to the springing line's midpoint: R = (w²/4 + rise²)/(2·rise), centre at
+    /// springing + rise − R.
+    pub fn arch(&self) -> Option<(f64, f64)> {
+        (self.arch_rise > 0.0).then(|| {
+            let half = self.width / 2.0;
+            let radius = (half * half + self.arch_rise * self.arch_rise) / (2.0 * self.arch_rise);
+            (self.springing() + self.arch_rise - radius, radius)
+        })
+    }
+
+    /// The bounding box ((y_lo, y_hi), (z_lo, z_hi)) in W, m.
+    pub fn bounds(&self) -> ((f64, f64), (f64, f64)) {
+        let half = self.width / 2.0;
+        ((self.center_y - half, self.center_y + half), (self.floor, self.springing() + self.arch_rise))
+    }
+
+    /// Area of the section, m²: the rectangle plus the arch's circular segment
+    /// R² acos((R − rise)/R) − (R − rise)·w/2.
+    pub fn area(&self) -> f64 {
+        let rectangle = self.width * self.wall_height;
+        match self.arch() {
+            Some((_, radius)) => {
+                let below = radius - self.arch_rise;
+                rectangle + radius * radius * (below / radius).acos() - below * self.width / 2.0
+            }
+            None => rectangle,
+        }
+    }
+
+    /// Signed distance from (y, z) in W to the section's outline, m: positive inside,
+    /// exact (the nearest of the floor, the walls and the roof or arch).
+    pub fn signed_distance(&self, y: f64, z: f64) -> f64 {
+        let half = self.width / 2.0;
+        let (left, right, floor, top) = (self.center_y - half, self.center_y + half, self.floor, self.springing());
+        let mut nearest = segment_distance((y, z), (left, floor), (right, floor))
+            .min(segment_distance((y, z), (left, floor), (left, top)))
+            .min(segment_distance((y, z), (right, floor), (right, top)));
+        let in_walls = y >= left && y <= right && z >= floor;
+        let inside = match self.arch() {
+            None => {
+                nearest = nearest.min(segment_distance((y, z), (left, top), (right, top)));
+                in_walls && z <= top
+            }
+            Some((zc, radius)) => {
+                // the arc: the circle's points at or above the springing line
+                let (dy, dz) = (y - self.center_y, z - zc);
+                let from_centre = dy.hypot(dz);
+                let on_arc = from_centre == 0.0 || zc + radius * dz / from_centre >= top;
+                let to_arc = if on_arc {
+                    (from_centre - radius).abs()
+                } else {
+                    (y - left).hypot(z - top).min((y - right).hypot(z - top))
+                };
+                nearest = nearest.min(to_arc);
+                in_walls && (z <= top || from_centre <= radius)
+            }
+        };
+        if inside { nearest } else { -nearest }
+    }
+}
+
+/// Distance from p to the segment a–b, m.
+fn segment_distance(p: (f64, f64), a: (f64, f64), b: (f64, f64)) -> f64 {
+    let (ex, ey) = (b.0 - a.0, b.1 - a.1);
+    let length2 = ex * ex + ey * ey;
+    let t = if length2 > 0.0 { (((p.0 - a.0) * ex + (p.1 - a.1) * ey) / length2).clamp(0.0, 1.0) } else { 0.0 };
+    (p.0 - a.0 - t * ex).hypot(p.1 - a.1 - t * ey)
+}
+
+/// Under- or overbreak at a station.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct Break {
+    /// Area of the cells, m².
+    pub area: f64,
+    /// The largest thickness (underbreak: depth inside the outline; overbreak: beyond
+    /// it) of a cell centre plus half a cell, m; 0 where there is none.
+    pub largest: f64,
+    /// (y, z) in W of that cell's centre, m.
+    pub at: Option<(f64, f64)>,
+}
+
+/// The forming quality of the section at one station.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Quality {
+    /// x in W where the section was taken, m.
+    pub station: f64,
+    /// Rock left inside the design section.
+    pub underbreak: Break,
+    /// Rock taken outside the design section.
+    pub overbreak: Break,
+    /// Face relief (scallop height): the greatest minus the least removal over the
+    /// design section's cells that were cut at all, m.
+    pub relief: f64,
+    /// Area of the open cells at the station, m².
+    pub cut_area: f64,
+    /// Area of the design section, m² (exact).
+    pub design_area: f64,
+}
+
+/// The station for forming quality: the model's (`RockSpec.station`) if it fixes one,
+/// else the initial face plus half the median removal over the design section's cells
+/// (mid-way into a cut of even depth); the initial face where no cell is inside.
+pub fn station(model: &RockModel, face: &Face, section: &DesignSection) -> f64 {
+    if let Some(x) = model.station() {
+        return x;
+    }
+    let mut inside: Vec<f64> = all_cells(face)
+        .filter(|&(i, j, _)| {
+            let (y, z) = model.cell_centre(i, j);
+            section.signed_distance(y, z) >= 0.0
+        })
+        .map(|(i, j, _)| face.removed(i, j))
+        .collect();
+    let x0 = model.grid().x0;
+    let n = inside.len();
+    if n == 0 {
+        return x0;
+    }
+    inside.sort_unstable_by(f64::total_cmp);
+    let median = if n % 2 == 1 { inside[n / 2] } else { 0.5 * (inside[n / 2 - 1] + inside[n / 2]) };
+    x0 + 0.5 * median
+}
+
+/// The forming quality of `face` at the station x = `station` (m, in W).
+pub fn assess(model: &RockModel, face: &Face, section: &DesignSection, station: f64) -> Quality {
+    let grid = model.grid();
+    let (area, half) = (grid.cell * grid.cell, grid.cell / 2.0);
+    let mut quality = Quality {
+        station,
+        underbreak: Break::default(),
+        overbreak: Break::default(),
+        relief: 0.0,
+        cut_area: 0.0,
+        design_area: section.area(),
+    };
+    let (mut least, mut greatest) = (f64::INFINITY, f64::NEG_INFINITY);
+    for (i, j, surface) in all_cells(face) {
+        let (y, z) = model.cell_centre(i, j);
+        let d = section.signed_distance(y, z);
+        let (inside, open) = (d >= 0.0, surface > station);
+        if open {
+            quality.cut_area += area;
+        }
+        let record = |b: &mut Break, thickness: f64| {
+            b.area += area;
+            if b.at.is_none() || thickness > b.largest {
+                (b.largest, b.at) = (thickness, Some((y, z)));
+            }
+        };
+        match (inside, open) {
+            (true, false) => record(&mut quality.underbreak, d + half),
+            (false, true) => record(&mut quality.overbreak, -d + half),
+            _ => {}
+        }
+        let removed = surface - grid.x0;
+        if inside && removed > 0.0 {
+            least = least.min(removed);
+            greatest = greatest.max(removed);
+        }
+    }
+    if least <= greatest {
+        quality.relief = greatest - least;
+    }
+    quality
+}
+
+fn all_cells(face: &Face) -> impl Iterator<Item = (usize, usize, f64)> + '_ {
+    let grid = face.grid();
+    face.cells(CellRect { i0: 0, i1: grid.ny, j0: 0, j1: grid.nz })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rock::spec::RockSpec;
+
+    #[test]
+    fn the_arch_passes_through_the_wall_tops_and_the_crown() {
+        // width 5, rise 1.5: R = (6.25 + 2.25) / 3 = 17/6, centre 17/6 − 1.5 = 4/3 below the crown's base
+        let s = DesignSection { center_y: 1.0, width: 5.0, floor: -2.0, wall_height: 3.0, arch_rise: 1.5 };
+        let (zc, radius) = s.arch().unwrap();
+        assert!((radius - 17.0 / 6.0).abs() < 1e-15, "radius {radius}");
+        assert!((zc - (1.0 - 4.0 / 3.0)).abs() < 1e-15, "centre z {zc}");
+        for (case, (y, z)) in [("crown", (1.0, 2.5)), ("left springing", (-1.5, 1.0)), ("right springing", (3.5, 1.0))]
+        {
+            assert!(s.signed_distance(y, z).abs() < 1e-12, "{case}: {}", s.signed_distance(y, z));
+        }
+        // at the circle's centre the arc is R away, the walls 2.5, the floor 5/3
+        let d = s.signed_distance(1.0, zc);
+        assert!((d - (zc + 2.0)).abs() < 1e-12, "circle centre: nearest is the floor, {d}");
+        let d = s.signed_distance(1.0, 2.0);
+        assert!((d - 0.5).abs() < 1e-12, "half a metre under the crown: {d}");
+        let d = s.signed_distance(1.0, 3.0);
+        assert!((d + 0.5).abs() < 1e-12, "half a metre over the crown: {d}");
+        let d = s.signed_distance(-2.5, 1.5);
+        assert!((d + 1.0f64.hypot(0.5)).abs() < 1e-12, "beside a wall top, outside the arc: {d}");
+        // 1 m left of the centre line on the springing line: 5/3 from the circle's centre
+        // (a 3-4-5 triangle scaled by 1/3), so R − 5/3 = 7/6 inside the arc, nearer than the wall (1.5)
+        let d = s.signed_distance(0.0, 1.0);
+        assert!((d - 7.0 / 6.0).abs() < 1e-12, "on the springing line 1 m from the centre: {d}");
+        // the segment as ∫ sqrt(R² − y²) − (R − rise) dy over the chord
+        let segment = radius * radius * (2.5 / radius).asin() - (radius - 1.5) * 2.5;
+        assert!((s.area() - (15.0 + segment)).abs() < 1e-12, "area");
+        assert!(s.validate().is_ok() && DesignSection { arch_rise: 2.6, ..s }.validate().is_err(), "rise ≤ w/2");
+    }
+
+    #[test]
+    fn a_rectangle_measures_to_its_nearest_side() {
+        let s = DesignSection { center_y: 0.0, width: 4.0, floor: 0.0, wall_height: 3.0, arch_rise: 0.0 };
+        for (case, (y, z), expected) in [
+            ("centre", (0.0, 1.5), 1.5),
+            ("near the floor", (0.5, 0.2), 0.2),
+            ("near a wall", (1.9, 1.0), 0.1),
+            ("below the floor", (0.0, -0.3), -0.3),
+            ("beyond a wall", (2.5, 1.0), -0.5),
+            ("off a corner", (2.3, 3.4), -0.5),
+        ] {
+            assert!((s.signed_distance(y, z) - expected).abs() < 1e-12, "{case}: {}", s.signed_distance(y, z));
+        }
+    }
+
+    /// A rectangle 2 m × 1 m at cells of 0.1 m; the face opened over y ∈ [−0.8, 1.2],
+    /// z ∈ [0.3, 1.3]: underbreak the strips y ∈ [−1, −0.8] and z ∈ [0, 0.3], overbreak
+    /// y ∈ [1, 1.2] and z ∈ [1, 1.3].
+    #[test]
+    fn a_known_pattern_gives_its_areas_and_depths() {
+        let section = DesignSection { center_y: 0.0, width: 2.0, floor: 0.0, wall_height: 1.0, arch_rise: 0.0 };
+        let spec = RockSpec { cell: 0.1, margin: 0.5, ..RockSpec::default() };
+        let (y, z) = section.bounds();
+        let model = RockModel::build(&spec, 5.0, y, z).unwrap();
+        let grid = *model.grid();
+        let mut face = Face::new(&model);
+        let open = grid.cells_overlapping((-0.79, 1.19), (0.31, 1.29)).unwrap();
+        face.set_removed(open, 1.0);
+        // a deeper pocket inside the section, for the relief
+        face.set_removed(grid.cells_overlapping((0.01, 0.29), (0.51, 0.69)).unwrap(), 1.25);
+
+        let q = assess(&model, &face, &section, 5.5);
+        let close = |a: f64, b: f64| (a - b).abs() < 1e-9;
+        let under = 2.0 - 1.8 * 0.7;
+        assert!(close(q.underbreak.area, under), "underbreak area {} vs {under}", q.underbreak.area);
+        // the deepest rock left: a cell of the bottom strip 0.25 above the floor, + 0.05
+        assert!(close(q.underbreak.largest, 0.3), "underbreak thickness {}", q.underbreak.largest);
+        let (uy, uz) = q.underbreak.at.unwrap();
+        assert!(close(uz, 0.25) && (-0.76..=0.76).contains(&uy), "underbreak at ({uy}, {uz})");
+        let over = 2.0 * 1.0 - 1.8 * 0.7;
+        assert!(close(q.overbreak.area, over), "overbreak area {} vs {over}", q.overbreak.area);
+        // the farthest cell taken: the corner (1.15, 1.25), 0.15 and 0.25 beyond the corner (1, 1)
+        let corner = 0.15f64.hypot(0.25) + 0.05;
+        assert!(close(q.overbreak.largest, corner), "overbreak depth {} vs {corner}", q.overbreak.largest);
+        assert_eq!(
+            q.overbreak.at.map(|(y, z)| ((y * 100.0).round(), (z * 100.0).round())),
+            Some((115.0, 125.0)),
+            "where"
+        );
+        assert!(close(q.cut_area, 2.0), "cut area {}", q.cut_area);
+        assert!(close(q.relief, 0.25), "relief {}", q.relief);
+        assert!(close(q.design_area, 2.0), "design area {}", q.design_area);
+
+        // a station beyond every surface: nothing open, the whole section underbreak
+        let q = assess(&model, &face, &section, 6.5);
+        assert!(
+            close(q.underbreak.area, 2.0) && q.overbreak.area == 0.0 && q.overbreak.at.is_none(),
+            "far station {q:?}"
+        );
+    }
+
+    #[test]
+    fn the_default_station_is_half_way_to_the_median_removal() {
+        let section = DesignSection { center_y: 0.0, width: 2.0, floor: 0.0, wall_height: 1.0, arch_rise: 0.0 };
+        let (y, z) = section.bounds();
+        let spec = RockSpec { cell: 0.1, ..RockSpec::default() };
+        let model = RockModel::build(&spec, 5.0, y, z).unwrap();
+        let mut face = Face::new(&model);
+        assert_eq!(station(&model, &face, &section), 5.0, "uncut: the face itself");
+        // 120 of the 200 inside cells removed 0.8 m, the rest 0.2 m: the median is 0.8
+        let grid = *model.grid();
+        face.set_removed(grid.cells_overlapping((-0.99, 0.99), (0.01, 0.99)).unwrap(), 0.2);
+        face.set_removed(grid.cells_overlapping((-0.99, 0.19), (0.01, 0.99)).unwrap(), 0.8);
+        assert!((station(&model, &face, &section) - 5.4).abs() < 1e-12, "half of 0.8 beyond 5");
+        let fixed = RockModel::build(&RockSpec { station: Some(5.1), ..spec }, 5.0, y, z).unwrap();
+        assert_eq!(station(&fixed, &Face::new(&fixed), &section), 5.1, "the spec's station wins");
+    }
+}

@@ -1,4 +1,4 @@
-//! (`RockModel`, `Face`, a drum swept from one pose to the next) ⇒ `Cut`: the rock the drum removed, and the face it leaves.
+//! (`RockModel`, `Face`, a drum swept between two poses) ⇒ `Cut`: the rock it removed; the face left.
 //!
 //! Cost of one [`Face::cut`], measured in a release build on this project's machine (a
 //! Xeon with AVX-512, two cores shared with other builds; medians of 3,000 calls), for
@@ -24,7 +24,9 @@
 //! URDF cylinder convention); its pose maps the drum frame to the world W. A cut sweeps
 //! it from `from` to `to` through sub-poses (translation lerp, rotation slerp) close
 //! enough that no drum point moves more than half a cell between two of them, and meets
-//! each cell's centre line with the cylinder exactly at each sub-pose.
+//! each cell's centre line with the cylinder exactly at each sub-pose. The union of the
+//! sub-poses' drums misses the continuous sweep only in notches at most about half a
+//! cell deep, where the drum's rims trace the edges of the swept region.
 //!
 //! A min/max pyramid over blocks of 8 × 8 cells (and 8 × 8 blocks of those, up to one)
 //! bounds the surface over any rectangle: a cut skips the blocks whose least surface is
@@ -332,8 +334,9 @@ impl Face {
 
     /// Removes the rock inside `drum` swept from the pose `from` to the pose `to` (drum
     /// frame ⇒ W), and says what it removed. The `from` pose itself is not cut: the
-    /// previous call cut it (the first call of a run passes `from` = `to`). A face of
-    /// another model, a drum of no size and a pose that is not finite cut nothing.
+    /// previous call cut it (the first call of a run passes `from` = `to`). A model on
+    /// another grid than the face's, a drum of no size and a pose that is not finite cut
+    /// nothing.
     pub fn cut(&mut self, model: &RockModel, drum: &Drum, from: &Pose, to: &Pose) -> Cut {
         self.cut_running(model, drum, from, to, |rows: Rows<'_>| vectorised(rows))
     }

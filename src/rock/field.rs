@@ -1,6 +1,7 @@
-//! (`FieldSpec`, the rock block) ⇒ `StrengthField`: a seeded, spatially correlated lognormal strength multiplier, mean 1, anywhere in the block.
+//! (`FieldSpec`, the rock block) ⇒ `StrengthField`: a seeded, correlated lognormal strength multiplier.
 //!
-//! How it is made, with ℓ the correlation length of an axis (`correlation_along` for x
+//! The multiplier has mean 1 everywhere in the block and scales UCS and tensile
+//! strength alike. How it is made, with ℓ the correlation length of an axis (`correlation_along` for x
 //! and y, `correlation_across` for z):
 //! 1. A lattice over the block with spacing ℓ/3 per axis, its node 0 at the block's
 //!    least corner, padded on every side by the kernel radius R (below), so that the

@@ -1,8 +1,8 @@
-//! (`MaterialSpec`, `LayerSpec`s) ⇒ `Material`s in SI and `Strata`: the rock at a height, and how a height interval splits between rocks.
+//! (`MaterialSpec`, `LayerSpec`s) ⇒ `Material`s in SI and `Strata`: the rock at a height.
 //!
-//! Strata are horizontal, so a height decides the rock: layer k (in order of height)
-//! has material index k + 1, the rock outside every layer index 0. A layer holds the
-//! heights [bottom, top).
+//! Strata are horizontal, so a height decides the rock, and how a height interval splits
+//! between rocks is exact. Layer k (in order of height) has material index k + 1, the
+//! rock outside every layer index 0; a layer holds the heights [bottom, top).
 
 use super::spec::{LayerSpec, MAX_LAYERS, MaterialSpec};
 

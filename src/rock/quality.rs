@@ -1,6 +1,6 @@
-//! (`RockModel`, `Face`, `DesignSection`, a station x) ⇒ `Quality`: under- and overbreak, face relief and the cut area, at the end of a run.
+//! (`RockModel`, `Face`, `DesignSection`, a station x) ⇒ `Quality`: under- and overbreak, relief, areas.
 //!
-//! At the station x_s a cell is open if its surface lies beyond x_s, and inside the
+//! Pure functions of the end of a run. At the station x_s a cell is open if its surface lies beyond x_s, and inside the
 //! design section if its centre is (signed distance ≥ 0). Underbreak is the rock left
 //! inside the section (inside, not open), overbreak the rock taken outside it (open,
 //! outside), as survey software reports them per section (cutting-notes §6). Their

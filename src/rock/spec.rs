@@ -256,11 +256,9 @@ mod tests {
         .unwrap();
         assert_eq!(spec.face, Some(3.5), "face");
         assert_eq!(spec.layers[0].material, MaterialSpec::Mudstone, "a preset");
-        assert!(
-            matches!(&spec.layers[1].material, MaterialSpec::Custom { name, ucs, .. } if name == "weak coal" && *ucs == 8.0),
-            "a custom rock: {:?}",
-            spec.layers[1].material
-        );
+        let custom = &spec.layers[1].material;
+        let weak = matches!(custom, MaterialSpec::Custom { name, ucs, .. } if name == "weak coal" && *ucs == 8.0);
+        assert!(weak, "a custom rock: {custom:?}");
         assert!(spec.validate().is_ok(), "{:?}", spec.validate());
         assert!(read("(cells: 0.01)").is_err(), "a misspelt field is refused");
         assert!(read("(strength_field: Some((covariance: 0.1)))").is_err(), "unknown field in the strength field");

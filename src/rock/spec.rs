@@ -75,21 +75,21 @@ pub struct LayerSpec {
 #[serde(deny_unknown_fields)]
 pub enum MaterialSpec {
     /// Coal: UCS 15 MPa, tensile 1.3 MPa, density 1400 kg/m³; the middle of the coal
-    /// cases of §3 ([21]–[24]), the default suggested in §7.
+    /// cases of §3 (\[21\]–\[24\]), the default suggested in §7.
     #[default]
     Coal,
     /// Roof or floor mudstone: UCS 25 MPa, tensile 1.6 MPa, density 2500 kg/m³ (§7,
-    /// after [22] and [25]).
+    /// after \[22\] and \[25\]).
     Mudstone,
-    /// Roof sandstone: UCS 35 MPa, tensile 3.8 MPa, density 2620 kg/m³ (§7, after [22]
-    /// and [25]).
+    /// Roof sandstone: UCS 35 MPa, tensile 3.8 MPa, density 2620 kg/m³ (§7, after \[22\]
+    /// and \[25\]).
     Sandstone,
     /// Siltstone: UCS 39 MPa, tensile 4.8 MPa, density 2665 kg/m³; §7 suggests no
     /// value, so these are the middles of the §3 ranges 30.6–47.5 MPa, 3.76–5.82 MPa and
-    /// 2620–2710 kg/m³ ([21] and [25]), rounded (our arithmetic).
+    /// 2620–2710 kg/m³ (\[21\] and \[25\]), rounded (our arithmetic).
     Siltstone,
-    /// A hard band, the test case of §7: UCS 60 MPa (the EBZ160H's listed limit [15]),
-    /// tensile 5.8 MPa (siltstone's upper value [25]), density 2620 kg/m³ (judgement, as
+    /// A hard band, the test case of §7: UCS 60 MPa (the EBZ160H's listed limit \[15\]),
+    /// tensile 5.8 MPa (siltstone's upper value \[25\]), density 2620 kg/m³ (judgement, as
     /// the notes say).
     HardBand,
     /// Any other rock.
@@ -113,11 +113,11 @@ pub struct FieldSpec {
     /// Seed of the field's random stream (default: 1).
     pub seed: u64,
     /// Coefficient of variation of UCS and tensile strength, in [0, 2) (default: 0.2,
-    /// the typical scatter of rock properties [28]).
+    /// the typical scatter of rock properties \[28\]).
     pub cov: f64,
     /// Correlation length along the bedding (x and y), m: the distance at which the
     /// correlation of the underlying Gaussian field falls to 1/e (default: 0.5,
-    /// judgement: no source gives one [49]).
+    /// judgement: no source gives one \[49\]).
     pub correlation_along: f64,
     /// Correlation length across the bedding (z), m, in the same sense (default: 0.1,
     /// judgement).

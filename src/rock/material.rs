@@ -137,7 +137,7 @@ mod tests {
     #[test]
     fn presets_are_the_notes_values_in_si() {
         let coal = Material::from_spec(&MaterialSpec::Coal);
-        assert_eq!((coal.ucs, coal.tensile, coal.density), (15e6, 1.3e6, 1400.0), "coal, cutting-notes §7");
+        assert_eq!((coal.ucs, coal.tensile, coal.density), (15e6, 1.3e6, 1400.0), "coal, the cutting notes §7");
         let band = Material::from_spec(&MaterialSpec::HardBand);
         assert_eq!((band.ucs, band.tensile, band.density), (60e6, 5.8e6, 2620.0), "hard band, §7");
         let custom =

@@ -69,28 +69,32 @@ pub struct LayerSpec {
     pub material: MaterialSpec,
 }
 
-/// A rock: one of the presets of `shared/design/cutting-notes.md` (laboratory values,
-/// sources as numbered there), or given in full.
+/// A rock: a preset (laboratory values from Chinese coal-mine case studies, as the
+/// project's cutting notes collect them, §3, and suggest them, §7), or given in full.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub enum MaterialSpec {
-    /// Coal: UCS 15 MPa, tensile 1.3 MPa, density 1400 kg/m³; the middle of the coal
-    /// cases of §3 (\[21\]–\[24\]), the default suggested in §7.
+    /// Coal: UCS 15 MPa, tensile 1.3 MPa, density 1400 kg/m³: the middle of four coal
+    /// cases (Yineng mine, Shock Vib. 2021, Table 1; a stress-relief study, Geofluids
+    /// 2019, Table 1; Shangwan seam 1-2, Shock Vib. 2021, Table 4; panel 8939, Adv. Civ.
+    /// Eng. 2019, Table 2), the notes' §7 default.
     #[default]
     Coal,
     /// Roof or floor mudstone: UCS 25 MPa, tensile 1.6 MPa, density 2500 kg/m³ (§7,
-    /// after \[22\] and \[25\]).
+    /// after Geofluids 2019, Table 1, and the Yangcheng mine roadway, Shock Vib. 2015,
+    /// Table 2).
     Mudstone,
-    /// Roof sandstone: UCS 35 MPa, tensile 3.8 MPa, density 2620 kg/m³ (§7, after \[22\]
-    /// and \[25\]).
+    /// Roof sandstone: UCS 35 MPa, tensile 3.8 MPa, density 2620 kg/m³ (§7, after the
+    /// same two sources).
     Sandstone,
-    /// Siltstone: UCS 39 MPa, tensile 4.8 MPa, density 2665 kg/m³; §7 suggests no
-    /// value, so these are the middles of the §3 ranges 30.6–47.5 MPa, 3.76–5.82 MPa and
-    /// 2620–2710 kg/m³ (\[21\] and \[25\]), rounded (our arithmetic).
+    /// Siltstone: UCS 39 MPa, tensile 4.8 MPa, density 2665 kg/m³. §7 suggests none, so
+    /// these are the middles of the §3 ranges 30.6–47.5 MPa, 3.76–5.82 MPa and
+    /// 2620–2710 kg/m³ (Yineng mine, Shock Vib. 2021, Table 1; Yangcheng mine, Shock
+    /// Vib. 2015, Table 2), rounded (our arithmetic).
     Siltstone,
-    /// A hard band, the test case of §7: UCS 60 MPa (the EBZ160H's listed limit \[15\]),
-    /// tensile 5.8 MPa (siltstone's upper value \[25\]), density 2620 kg/m³ (judgement, as
-    /// the notes say).
+    /// A hard band, the test case of §7: UCS 60 MPa (the EBZ160H roadheader's listed
+    /// cutting limit, vendor data), tensile 5.8 MPa (the Yangcheng siltstone), density
+    /// 2620 kg/m³ (judgement).
     HardBand,
     /// Any other rock.
     Custom {
@@ -113,11 +117,13 @@ pub struct FieldSpec {
     /// Seed of the field's random stream (default: 1).
     pub seed: u64,
     /// Coefficient of variation of UCS and tensile strength, in [0, 2) (default: 0.2,
-    /// the typical scatter of rock properties \[28\]).
+    /// the typical scatter of rock properties: Roxborough, "The role of some basic rock
+    /// properties in assessing cuttability").
     pub cov: f64,
     /// Correlation length along the bedding (x and y), m: the distance at which the
     /// correlation of the underlying Gaussian field falls to 1/e (default: 0.5,
-    /// judgement: no source gives one \[49\]).
+    /// judgement: the variability studies found, e.g. ARMA NARMS 2000-1301, give the CoV
+    /// of intact rock but no scale of fluctuation).
     pub correlation_along: f64,
     /// Correlation length across the bedding (z), m, in the same sense (default: 0.1,
     /// judgement).

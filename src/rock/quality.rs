@@ -3,8 +3,9 @@
 //! Pure functions of the end of a run. At the station x_s a cell is open if its surface lies beyond x_s, and inside the
 //! design section if its centre is (signed distance ≥ 0). Underbreak is the rock left
 //! inside the section (inside, not open), overbreak the rock taken outside it (open,
-//! outside), as survey software reports them per section (Maptek Vulcan, Over/Under Break). Their
-//! depths are measured at the cell centres, plus half a cell for the cell's own extent.
+//! outside), as survey software reports them per section (e.g. Maptek Vulcan's
+//! Over/Under Break). Their depths are measured at the cell centres, plus half a cell
+//! for the cell's own extent.
 
 use serde::Serialize;
 

@@ -5,6 +5,14 @@
 //! version or a platform: `rand` reserves the right to change its generators and its
 //! float conversion. A chunk's generator depends only on (seed, stream, chunk), so work
 //! split into chunks gives the same numbers whichever thread draws them.
+//!
+//! [`Xoshiro256PlusPlusX8`] steps eight generators at once, for vectorised code.
+//! [`Xoshiro256PlusPlus`] also implements `rand`'s core trait (`rand::TryRng`, so
+//! `rand::Rng`), for code that wants `rand`'s distributions over this stream; the
+//! project's own draws call [`Xoshiro256PlusPlus::next_u64`] and
+//! [`Xoshiro256PlusPlus::next_f64`], whose numbers no `rand` version can change.
+
+use std::convert::Infallible;
 
 /// SplitMix64: a 64-bit state advanced by the golden-ratio increment, then mixed.
 #[derive(Clone, Debug)]
@@ -81,6 +89,60 @@ impl Xoshiro256PlusPlus {
     }
 }
 
+/// Eight Xoshiro256++ generators stepped together: lane k gives the numbers generator k
+/// would alone, and the loop over the lanes compiles to vector instructions.
+#[derive(Clone, Debug)]
+pub struct Xoshiro256PlusPlusX8 {
+    /// Word w of lane k's state at s[w][k].
+    s: [[u64; 8]; 4],
+}
+
+impl Xoshiro256PlusPlusX8 {
+    /// The eight generators, side by side.
+    pub fn new(lanes: [Xoshiro256PlusPlus; 8]) -> Xoshiro256PlusPlusX8 {
+        Xoshiro256PlusPlusX8 { s: std::array::from_fn(|w| std::array::from_fn(|k| lanes[k].s[w])) }
+    }
+
+    /// The next number of every lane.
+    #[inline(always)]
+    pub fn next_u64(&mut self) -> [u64; 8] {
+        let mut result = [0u64; 8];
+        let [s0, s1, s2, s3] = &mut self.s;
+        for k in 0..8 {
+            result[k] = s0[k].wrapping_add(s3[k]).rotate_left(23).wrapping_add(s0[k]);
+            let t = s1[k] << 17;
+            s2[k] ^= s0[k];
+            s3[k] ^= s1[k];
+            s1[k] ^= s2[k];
+            s0[k] ^= s3[k];
+            s2[k] ^= t;
+            s3[k] = s3[k].rotate_left(45);
+        }
+        result
+    }
+}
+
+/// `rand`'s view of the stream: `next_u64` is ours, `next_u32` its upper half (the
+/// better bits of Xoshiro256++, as its authors advise), bytes little-endian.
+impl rand::TryRng for Xoshiro256PlusPlus {
+    type Error = Infallible;
+
+    #[inline]
+    fn try_next_u32(&mut self) -> Result<u32, Infallible> {
+        Ok((Xoshiro256PlusPlus::next_u64(self) >> 32) as u32)
+    }
+
+    #[inline]
+    fn try_next_u64(&mut self) -> Result<u64, Infallible> {
+        Ok(Xoshiro256PlusPlus::next_u64(self))
+    }
+
+    #[inline]
+    fn try_fill_bytes(&mut self, dst: &mut [u8]) -> Result<(), Infallible> {
+        rand::rand_core::utils::fill_bytes_via_next_word(dst, || Ok(Xoshiro256PlusPlus::next_u64(self)))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -123,5 +185,34 @@ mod tests {
         assert_ne!(base, first(1, 1, 0));
         assert_ne!(base, first(2, 0, 0));
         assert_eq!(base, first(1, 0, 0));
+    }
+
+    #[test]
+    fn eight_lanes_give_eight_generators_numbers() {
+        let alone: [Xoshiro256PlusPlus; 8] = std::array::from_fn(|k| Xoshiro256PlusPlus::for_chunk(3, 9, k as u64));
+        let mut lanes = Xoshiro256PlusPlusX8::new(alone.clone());
+        let mut alone = alone;
+        for step in 0..1000 {
+            let together = lanes.next_u64();
+            for (k, rng) in alone.iter_mut().enumerate() {
+                assert_eq!(together[k], rng.next_u64(), "step {step}, lane {k}");
+            }
+        }
+    }
+
+    #[test]
+    fn rand_sees_the_same_stream() {
+        use rand::{Rng, RngExt};
+        let mut ours = Xoshiro256PlusPlus::from_state([1, 2, 3, 4]);
+        let mut theirs = Xoshiro256PlusPlus::from_state([1, 2, 3, 4]);
+        assert_eq!(Rng::next_u64(&mut theirs), ours.next_u64(), "next_u64 through rand");
+        assert_eq!(Rng::next_u32(&mut theirs), (ours.next_u64() >> 32) as u32, "next_u32: the upper half");
+        let mut bytes = [0u8; 12];
+        Rng::fill_bytes(&mut theirs, &mut bytes);
+        let (a, b) = (ours.next_u64().to_le_bytes(), ours.next_u64().to_le_bytes());
+        assert_eq!(bytes[..8], a, "fill_bytes: first word, little-endian");
+        assert_eq!(bytes[8..], b[..4], "fill_bytes: the start of the second word");
+        let x: f64 = theirs.random_range(2.0..3.0);
+        assert!((2.0..3.0).contains(&x), "a rand distribution over our stream: {x}");
     }
 }

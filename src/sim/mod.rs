@@ -13,6 +13,8 @@
 //! - [`controller`]: (`JointState`, `Reference`) ⇒ `Command` (Eq. 10)
 //! - [`plant`]: `Command` ⇒ rapier joint motors ⇒ `JointState`
 //! - [`laneway`]: `LanewaySpec` ⇒ the rock surfaces as parry shapes
+//! - [`rock`]: `RockSpec` ⇒ the rock ahead of the face (strata, strength field, height
+//!   field): what the drums remove, and the forming quality of the section left
 //! - [`cutter`]: (drum pose and motion, rock) ⇒ the pick forces on a cutter drum
 //! - [`monitor`]: link poses ⇒ arm–arm and arm–wall events and minima
 //! - [`run`]: `Model` ⇒ `Run`, the loop
@@ -24,6 +26,7 @@ pub mod trajectory;
 pub mod controller;
 pub mod plant;
 pub mod laneway;
+pub mod rock;
 pub mod cutter;
 pub mod monitor;
 pub mod run;

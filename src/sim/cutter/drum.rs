@@ -6,7 +6,7 @@ use rapier3d::na::Vector3;
 
 use super::force::ForceLaw;
 use super::layout::Layout;
-use super::spec::CutterSpec;
+use crate::scenario::cutter::CutterSpec;
 
 /// One drum, ready for [`drum_load`](super::drum_load): shared by every step and every run.
 #[derive(Clone, Debug, PartialEq)]

@@ -8,7 +8,7 @@
 
 use std::f64::consts::PI;
 
-use super::spec::{CutterSpec, PickModel};
+use crate::scenario::cutter::{CutterSpec, PickModel};
 
 /// Evans (1984) peak cutting force FC = 16 π σt² d² / (σc cos²(θ/2)), N.
 ///

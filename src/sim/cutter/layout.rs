@@ -20,7 +20,7 @@
 
 use std::f64::consts::TAU;
 
-use super::spec::PickSpec;
+use crate::scenario::cutter::PickSpec;
 
 /// Where a pick sits on the drum.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -170,7 +170,8 @@ mod tests {
     use rapier3d::na::{Matrix3, Translation3};
 
     use super::*;
-    use crate::sim::cutter::{CutterSpec, PickModel, PickSpec, evans_peak, goktan_peak};
+    use crate::scenario::cutter::{CutterSpec, PickModel, PickSpec};
+    use crate::sim::cutter::{evans_peak, goktan_peak};
 
     const MPA: f64 = 1e6;
     /// The notes' coal, (σc, σt).

@@ -3,13 +3,11 @@
 //! Conical picks on a spinning drum, each cutting the chip the boom's feed leaves it, with
 //! the force of Evans (1984) or Goktan (1997) (docs/cutting.md):
 //!
-//! - [`spec`]: scenario text ⇒ `CutterSpec`, `PickSpec`, checked by `validate`
 //! - [`layout`]: `PickSpec` ⇒ `Layout`, the picks' tips, normals and cutting lines in the drum frame
 //! - [`force`]: (rock strength, chip depth, pick angles) ⇒ one pick's FC and FN
 //! - [`drum`]: `CutterSpec` ⇒ `Cutter`, the spec in SI with its layout
 //! - [`load`]: (`Cutter`, pose, velocities, spin angle, `RockAt`) ⇒ `DrumLoad`
 
-pub mod spec;
 pub mod layout;
 pub mod force;
 pub mod drum;
@@ -19,4 +17,3 @@ pub use drum::Cutter;
 pub use force::{ForceLaw, PickForce, evans_peak, goktan_peak};
 pub use layout::{Face, Layout, Pick};
 pub use load::{DrumLoad, RockAt, drum_load};
-pub use spec::{CutterSpec, PickModel, PickSpec};

@@ -40,7 +40,7 @@ use crate::robot::Pose;
 use super::field::StrengthField;
 use super::lanes::{Kernel, LANES, vectorised};
 use super::material::{MAX_MATERIALS, Strata};
-use super::spec::RockSpec;
+use crate::scenario::rock::RockSpec;
 
 /// The most cells of a face grid (128 MiB of removal depths).
 pub const MAX_CELLS: usize = 1 << 24;
@@ -856,7 +856,7 @@ mod tests {
 
     use super::*;
     use crate::io::random::Xoshiro256PlusPlus;
-    use crate::sim::rock::spec::{LayerSpec, MaterialSpec};
+    use crate::scenario::rock::{LayerSpec, MaterialSpec};
 
     /// The initial face, m.
     const X0: f64 = 10.0;
@@ -1117,7 +1117,8 @@ mod tests {
             let turn = Rotation3::from_scaled_axis(Vector3::new(u(), u(), u()));
             let next = Pose::from_parts(Translation3::from(at.translation.vector + step), at.rotation * turn);
             let a = fast.cut(&model, &DRUM, &at, &next);
-            let b = plain.cut_running(&model, &DRUM, &at, &next, |rows: Rows<'_>| crate::sim::rock::lanes::baseline(rows));
+            let b =
+                plain.cut_running(&model, &DRUM, &at, &next, |rows: Rows<'_>| crate::sim::rock::lanes::baseline(rows));
             assert_eq!(format!("{a:?}"), format!("{b:?}"), "call {call}: the same cut");
             at = next;
         }

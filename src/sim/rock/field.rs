@@ -39,7 +39,7 @@
 use crate::io::random::{Xoshiro256PlusPlus, Xoshiro256PlusPlusX8};
 
 use super::lanes::{Kernel, LANES, vectorised};
-use super::spec::FieldSpec;
+use crate::scenario::rock::FieldSpec;
 
 /// The random stream of the strength field ("ROCK" in ASCII), apart from the streams of
 /// the run seeds (0), the sweep draws and the workspace samples (1 to 3).

@@ -4,7 +4,7 @@
 //! between rocks is exact. Layer k (in order of height) has material index k + 1, the
 //! rock outside every layer index 0; a layer holds the heights [bottom, top).
 
-use super::spec::{LayerSpec, MAX_LAYERS, MaterialSpec};
+use crate::scenario::rock::{LayerSpec, MAX_LAYERS, MaterialSpec};
 
 /// The most materials of a rock: the one outside the layers, plus one per layer.
 pub const MAX_MATERIALS: usize = MAX_LAYERS + 1;

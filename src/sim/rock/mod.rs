@@ -1,7 +1,6 @@
 //! (`RockSpec`, the initial face, the design section) ⇒ the rock ahead of the face, what a
 //! drum sweeping through it removes, and how well the laneway left behind is formed.
 //!
-//! - [`spec`]: RON ⇒ `RockSpec`, `MaterialSpec`, `LayerSpec`, `FieldSpec`, and their checks
 //! - [`material`]: material specs ⇒ `Material` in SI; layers ⇒ `Strata` (the rock at a height)
 //! - [`field`]: (`FieldSpec`, the rock block) ⇒ `StrengthField`, a correlated lognormal multiplier
 //! - [`face`]: `RockModel` (immutable) and `Face` (state) ⇒ what a swept drum removes, as `Cut`
@@ -13,7 +12,6 @@
 //! step; `quality::assess` at `quality::station` when the run ends. From the rest of the
 //! crate the module uses only `crate::io::random` and `crate::robot::Pose`.
 
-pub mod spec;
 pub mod material;
 pub mod field;
 mod lanes;
@@ -24,4 +22,3 @@ pub use face::{CellRect, Cut, Drum, Face, Grid, RockModel};
 pub use field::StrengthField;
 pub use material::{Material, Strata};
 pub use quality::{Break, DesignSection, Quality};
-pub use spec::{FieldSpec, LayerSpec, MaterialSpec, RockSpec};

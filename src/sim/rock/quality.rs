@@ -232,7 +232,7 @@ fn all_cells(face: &Face) -> impl Iterator<Item = (usize, usize, f64)> + '_ {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sim::rock::spec::RockSpec;
+    use crate::scenario::rock::RockSpec;
 
     #[test]
     fn the_arch_passes_through_the_wall_tops_and_the_crown() {

@@ -1,7 +1,7 @@
 //! Scenario text ⇒ `CutterSpec`: one drum's speed, drive, picks and pick-force model as read, and its check.
 //!
 //! The file gives angles in degrees, speed in rpm and power in kW, as machine sheets do;
-//! [`Cutter::new`](super::Cutter::new) checks the spec with [`CutterSpec::validate`] and
+//! [`Cutter::new`](crate::sim::cutter::Cutter::new) checks the spec with [`CutterSpec::validate`] and
 //! converts it to SI once. Sources are named in each field's doc and in docs/cutting.md;
 //! where a default is a judgement rather than a machine figure, its doc says so.
 

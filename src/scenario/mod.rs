@@ -8,6 +8,9 @@
 //! `Model::build`'s job; this module only reads, and loads the robot the scenario names
 //! (`load_robot`), which the simulation, the workspace and the sweeps all start from.
 
+pub mod rock;
+pub mod cutter;
+
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -600,7 +603,7 @@ fn step_into_variant<'a>(node: &'a mut serde_json::Value, part: &str) -> &'a mut
 }
 
 /// The URDF used when a scenario names none: `urdf/dacr.urdf`, built into the program.
-pub const BUILT_IN_URDF: &str = include_str!("../urdf/dacr.urdf");
+pub const BUILT_IN_URDF: &str = include_str!("../../urdf/dacr.urdf");
 
 /// How the built-in URDF is named in messages.
 pub const BUILT_IN_URDF_NAME: &str = "urdf/dacr.urdf (built in)";

@@ -59,28 +59,40 @@ fn a_tube_started_in_the_rock_is_a_collision_and_the_cutting_depth_is_the_drums_
 }
 
 #[test]
-fn on_table_2_with_the_face_at_4_45_the_tube_in_the_rock_is_a_collision_when_predicted() {
+fn on_table_2_the_tube_follows_its_drum_into_the_cut_and_a_drum_set_into_the_rock_stays_a_collision() {
+    // with the face at 4.45 m the plan takes the left tube 0.13-0.17 m past the face's
+    // first plane: the drum ahead of it has cut that rock away, so the tube is in the cut
     let model = scenario_model("mode1.ron", &["laneway.face=4.45"]);
-    let (run, _) = run_and_summarise(&model);
-    // the control steps at which the measured left tube reaches past the face (the first
-    // one, and those at least 5 mm past it, which the physics steps between cannot undo)
+    let (run, summary) = run_and_summarise(&model);
     let reach = |s: &dacr::sim::Sample| left_tube_front_x(s.q[0], s.q[1], s.q[2], s.q[3]);
-    let first_in = run.samples.iter().find(|s| reach(s) > 4.45).expect("the tube reaches the rock").t;
-    let into_rock: Vec<f64> = run.samples.iter().filter(|s| reach(s) > 4.45 + 0.005).map(|s| s.t).collect();
-    assert!(into_rock.len() > 20, "the tube is in the rock at {} control steps", into_rock.len());
-    let tube = run
+    let past = run.samples.iter().filter(|s| reach(s) > 4.45 + 0.05).count();
+    assert!(past > 20, "the tube is past the face's first plane at {past} control steps");
+    let tube_hits: Vec<_> =
+        run.monitor.events.iter().filter(|e| e.kind == EventKind::Collision && e.link == "left_cutter").collect();
+    assert!(tube_hits.is_empty(), "{tube_hits:?}");
+    let cut = summary.cutting.expect("a rock");
+    assert!(cut.removed_per_head_m3[0] > 0.1, "the left drum cuts: {cut:?}");
+    // no cut deeper than a drum reaches along x: its diagonal, 2 √(0.5² + 0.5²) m
+    assert!(summary.max_cutting_depth_m.unwrap() <= 2f64.sqrt() + 1e-6, "{:?}", summary.max_cutting_depth_m);
+
+    // the buried start held still for the whole run: the tubes stay in the rock
+    let point = "[-1.5707963,0,4.88,1.5707963,0,4.88]";
+    let model = scenario_model(
+        "mode1.ron",
+        &[
+            &format!("trajectory=JointPoints(points: [{point},{point}], segment_steps: [10])"),
+            "initial.joints=None",
+            "duration=2.0",
+            "laneway.face=4.35",
+        ],
+    );
+    let (run, summary) = run_and_summarise(&model);
+    let left = run
         .monitor
         .events
         .iter()
-        .filter(|e| e.kind == EventKind::Collision && e.link == "left_cutter" && e.other == "face")
-        .collect::<Vec<_>>();
-    let first = tube.first().unwrap_or_else(|| panic!("no collision of the left tube: {:?}", run.monitor.events));
-    assert!(
-        first.start <= first_in && first.start > first_in - 0.1,
-        "tube collision from {} s, predicted within the control period before {first_in} s",
-        first.start
-    );
-    for t in into_rock {
-        assert!(tube.iter().any(|e| e.start <= t && t <= e.end), "t = {t}: the tube is in the rock, no collision");
-    }
+        .find(|e| e.kind == EventKind::Collision && e.link == "left_cutter" && e.other == "rock")
+        .expect("the left tube in the rock");
+    assert!(left.end >= 1.99, "the tube stays in the rock the whole run: {left:?}");
+    assert_eq!(summary.cutting.unwrap().removed_volume_m3, 0.0, "a drum set into the rock cuts nothing");
 }

@@ -11,6 +11,9 @@
 pub mod rock;
 pub mod cutter;
 
+pub use cutter::CutterSpec;
+pub use rock::RockSpec;
+
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -55,6 +58,15 @@ pub struct Scenario {
     pub duration: Option<f64>,
     /// The laneway the arms work in, for the wall checks (default: none).
     pub laneway: Option<LanewaySpec>,
+    /// The rock ahead of the face that the drums cut: its face plane, cells, strata and
+    /// strength (default: none; a `laneway.face` alone gives the default rock, coal, at
+    /// that plane). It needs a laneway: the design section it is cut to.
+    pub rock: Option<RockSpec>,
+    /// The cutter head of both arms: drum speed, drive power, picks, pick-force model
+    /// (default: an EBZ160-class head, see `CutterSpec`).
+    pub cutter: CutterSpec,
+    /// The right arm's cutter head, where it differs from `cutter` (default: none).
+    pub right_cutter: Option<CutterSpec>,
     /// Clearances below which the monitor reports a proximity event.
     pub clearance: ClearanceSpec,
     /// Output folder (default: `out/<name>` in the current folder).
@@ -76,6 +88,9 @@ impl Default for Scenario {
             physics_step: 0.01,
             duration: None,
             laneway: None,
+            rock: None,
+            cutter: CutterSpec::default(),
+            right_cutter: None,
             clearance: ClearanceSpec::default(),
             output: None,
         }
@@ -280,7 +295,8 @@ pub struct LanewaySpec {
     pub floor: f64,
     /// Lateral position of the laneway's centre line, m (default: 0, on the rail).
     pub center_y: f64,
-    /// The rock face as the plane x = face, m (default: none).
+    /// The initial rock face, the plane x = face in the world frame, m: the rock ahead
+    /// of it is what the drums cut (`rock` describes it; coal by default) (default: none).
     pub face: Option<f64>,
 }
 

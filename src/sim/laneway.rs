@@ -1,8 +1,8 @@
 //! `LanewaySpec` ⇒ the rock around the machine as parry3d shapes.
 //!
-//! Each surface bounds rock on one side: the floor, the two side walls, the roof of a
-//! rectangular section or the circular arch of an arched one, and optionally the rock
-//! face ahead of the machine. Straight surfaces are half-spaces (the cheapest exact
+//! Each surface bounds rock on one side: the floor, the two side walls, and the roof of a
+//! rectangular section or the circular arch of an arched one. The rock face ahead of the
+//! machine is not a surface: it is the rock the drums cut (`rock`). Straight surfaces are half-spaces (the cheapest exact
 //! shape); an arch is a triangle mesh of its surface along the laneway. The section is
 //! constant along x (the rail).
 
@@ -48,7 +48,7 @@ impl Bound {
 /// One rock surface.
 #[derive(Clone)]
 pub struct Surface {
-    /// `floor`, `left_wall`, `right_wall`, `roof`, `arch` or `face`.
+    /// `floor`, `left_wall`, `right_wall`, `roof` or `arch`.
     pub name: &'static str,
     /// The shape's pose in the root frame.
     pub pose: Pose,
@@ -75,9 +75,6 @@ pub fn surfaces(spec: &LanewaySpec) -> Vec<Surface> {
     match spec.shape {
         SectionShape::Rectangular => out.push(plane("roof", Vector::new(0.0, 0.0, 1.0), Vector::new(0.0, c, wall_top))),
         SectionShape::Arched => out.push(arch(c, w, wall_top, spec.arch_rise as f32)),
-    }
-    if let Some(face) = spec.face {
-        out.push(plane("face", Vector::new(1.0, 0.0, 0.0), Vector::new(face as f32, c, floor)));
     }
     out
 }
@@ -112,9 +109,9 @@ fn arch(c: f32, w: f32, wall_top: f32, rise: f32) -> Surface {
 
 /// The first collision shape of a link that starts in the rock of a laneway surface:
 /// (link, surface, depth in m), judged by each shape's centre at the link poses `poses`
-/// (`Robot::links` order). The machine body stands on the floor, which does not count;
-/// nor does the face, rock the run cuts, where the monitor reports any shape but a drum
-/// as a collision from the start.
+/// (`Robot::links` order). The machine body stands on the floor, which does not count.
+/// The rock ahead of the face is not a surface: a shape in it at the start is a
+/// collision the monitor reports (a drum there is cutting).
 pub fn start_intrusion(
     surfaces: &[Surface],
     robot: &crate::robot::Robot,
@@ -125,7 +122,7 @@ pub fn start_intrusion(
             let c = poses[l].transform_point(&rapier3d::na::Point3::from(shape.origin.translation.vector));
             let centre = Vector::new(c.x as f32, c.y as f32, c.z as f32);
             for surface in surfaces {
-                let exempt = surface.name == "face" || (surface.name == "floor" && link.arm.is_none());
+                let exempt = surface.name == "floor" && link.arm.is_none();
                 if !exempt && surface.bound.contains(centre) {
                     return Some((link.name.clone(), surface.name, -surface.bound.clearance(centre) as f64));
                 }
@@ -140,10 +137,10 @@ mod tests {
     use super::*;
 
     #[test]
-    fn a_rectangular_laneway_has_four_planes_and_the_face() {
+    fn a_rectangular_laneway_has_four_planes_and_the_face_is_no_surface() {
         let spec = LanewaySpec { face: Some(6.0), ..LanewaySpec::default() };
         let names: Vec<&str> = surfaces(&spec).iter().map(|s| s.name).collect();
-        assert_eq!(names, ["floor", "left_wall", "right_wall", "roof", "face"]);
+        assert_eq!(names, ["floor", "left_wall", "right_wall", "roof"]);
         let inside = Vector::new(0.0, 0.0, 0.0);
         for s in surfaces(&spec) {
             assert!(!s.bound.contains(inside), "{} claims the machine's origin", s.name);

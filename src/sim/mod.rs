@@ -16,7 +16,8 @@
 //! - [`rock`]: `RockSpec` ⇒ the rock ahead of the face (strata, strength field, height
 //!   field): what the drums remove, and the forming quality of the section left
 //! - [`cutter`]: (drum pose and motion, rock) ⇒ the pick forces on a cutter drum
-//! - [`monitor`]: link poses ⇒ arm–arm and arm–wall events and minima
+//! - [`cutting`]: drum poses ⇒ the face cut step by step, what each head removed
+//! - [`monitor`]: link poses (and the face) ⇒ arm–arm, arm–platform and arm–wall events and minima
 //! - [`run`]: `Model` ⇒ `Run`, the loop
 //! - [`summary`]: `Run` ⇒ `Summary`, the figures a run is judged by
 //! - [`outputs`]: (`Run`, `Summary`) ⇒ time series, events, summary.json and figures
@@ -28,6 +29,7 @@ pub mod plant;
 pub mod laneway;
 pub mod rock;
 pub mod cutter;
+pub mod cutting;
 pub mod monitor;
 pub mod run;
 pub mod summary;

@@ -10,10 +10,14 @@ use std::path::{Path, PathBuf};
 use crate::io::error::ScenarioError;
 use crate::robot::ik::ArmGeometry;
 use crate::robot::{Arm, Robot};
+use crate::robot::{Geometry, Pose};
 use crate::scenario::{
     ClearanceSpec, Curve, JacobianAt, LanewaySpec, Mode, NullSpace, Scenario, ScenarioFile, SectionShape,
     TrajectorySpec,
 };
+use crate::scenario::{CutterSpec, RockSpec};
+use crate::sim::cutter::Cutter;
+use crate::sim::rock::{DesignSection, Drum, RockModel};
 use crate::sim::trajectory::{ArmPath, ArmPlan, Reference, VirtualLinkTurn};
 
 /// Highest control rate accepted, Hz.
@@ -71,9 +75,33 @@ pub struct Model {
     /// Control steps in the run.
     pub control_steps: usize,
     pub laneway: Option<LanewaySpec>,
+    /// The rock the drums cut, if the scenario has a face.
+    pub rock: Option<RockSetup>,
     pub clearance: ClearanceSpec,
     /// Where the outputs go.
     pub output: PathBuf,
+}
+
+/// The rock of a run and the drums that cut it, checked.
+#[derive(Clone, Debug)]
+pub struct RockSetup {
+    pub model: RockModel,
+    /// The laneway's design section, which the cut is judged against.
+    pub design: DesignSection,
+    /// Each arm's drum (left, right); `None` where the tip has no drum.
+    pub drums: [Option<DrumSetup>; 2],
+}
+
+/// One arm's cutting drum.
+#[derive(Clone, Debug)]
+pub struct DrumSetup {
+    /// The tip link that carries it, in `Robot::links`.
+    pub link: usize,
+    /// The drum frame (centre, axis along its z) in the link frame.
+    pub local: Pose,
+    pub drum: Drum,
+    /// Its picks and drive.
+    pub cutter: Cutter,
 }
 
 impl Model {
@@ -111,6 +139,7 @@ impl Model {
         // the controller, the laneway (which must hold the robot where it starts), the clearances
         let controller = check.controller(s, timing.control_period)?;
         check.laneway_and_clearances(s, &robot, &initial)?;
+        let rock = check.rock(s, &robot)?;
 
         let name = s.name.clone().unwrap_or_else(|| "scenario".into());
         check_name(&name).map_err(|problem| check.invalid("name", problem))?;
@@ -130,6 +159,7 @@ impl Model {
             substeps: timing.substeps,
             control_steps,
             laneway: s.laneway.clone(),
+            rock,
             clearance: s.clearance,
             output,
         })
@@ -494,6 +524,74 @@ impl Check<'_> {
             return Err(invalid("controller.damping", format!("{damping}; λ must not be negative")));
         }
         Ok(ControllerParams { gains, null_space: c.null_space, null_space_gain, damping, jacobian_at: c.jacobian_at })
+    }
+
+    /// The rock ahead of the face (`rock`, or the default rock at `laneway.face`), on the
+    /// laneway's design section, and the drums that cut it with their cutter heads.
+    fn rock(&self, s: &Scenario, robot: &Robot) -> Result<Option<RockSetup>, ScenarioError> {
+        let face = s.laneway.as_ref().and_then(|l| l.face);
+        let spec = match (&s.rock, face) {
+            (None, None) => return Ok(None),
+            (Some(spec), _) => spec.clone(),
+            (None, Some(_)) => RockSpec::default(),
+        };
+        let Some(laneway) = &s.laneway else {
+            return Err(
+                self.invalid("rock", "a rock needs a laneway: give `laneway`, the design section it is cut to".into())
+            );
+        };
+        let face = match (spec.face, face) {
+            (Some(a), Some(b)) if a != b => {
+                return Err(self
+                    .invalid("rock.face", format!("{a} m, but laneway.face is {b} m: give the face once, in either")));
+            }
+            (Some(x), _) | (None, Some(x)) => x,
+            (None, None) => {
+                return Err(self.invalid("rock.face", "the rock has no face: give rock.face or laneway.face".into()));
+            }
+        };
+        let design = DesignSection {
+            center_y: laneway.center_y,
+            width: laneway.width,
+            floor: laneway.floor,
+            wall_height: laneway.wall_height,
+            arch_rise: if laneway.shape == SectionShape::Arched { laneway.arch_rise } else { 0.0 },
+        };
+        design.validate().map_err(|p| self.invalid("laneway", p))?;
+        let (y, z) = design.bounds();
+        let model = RockModel::build(&spec, face, y, z).map_err(|p| self.invalid("rock", p))?;
+        let drums = [0, 1].map(|arm| {
+            let field = if arm == 1 && s.right_cutter.is_some() { "right_cutter" } else { "cutter" };
+            let spec = if arm == 1 { s.right_cutter.as_ref().unwrap_or(&s.cutter) } else { &s.cutter };
+            self.drum(robot, arm, spec, field)
+        });
+        let [left, right] = drums;
+        Ok(Some(RockSetup { model, design, drums: [left?, right?] }))
+    }
+
+    /// An arm's drum: the tip's collision shape `Robot::drums` names, with its cutter head.
+    fn drum(
+        &self,
+        robot: &Robot,
+        arm: usize,
+        spec: &CutterSpec,
+        field: &str,
+    ) -> Result<Option<DrumSetup>, ScenarioError> {
+        let link = robot.tips[arm];
+        let Some(k) = robot.drums[arm] else { return Ok(None) };
+        let shape = &robot.links[link].collisions[k];
+        let Geometry::Cylinder { radius, length } = shape.geometry else { return Ok(None) };
+        if (spec.picks.tip_radius - radius).abs() > 1e-9 {
+            return Err(self.invalid(
+                &format!("{field}.picks.tip_radius"),
+                format!(
+                    "{} m, but the drum of `{}` has a radius of {radius} m: the picks' tips lie on the drum's radius",
+                    spec.picks.tip_radius, robot.links[link].name
+                ),
+            ));
+        }
+        let cutter = Cutter::new(spec, length).map_err(|p| self.invalid(field, p))?;
+        Ok(Some(DrumSetup { link, local: shape.origin, drum: Drum { radius, half_length: 0.5 * length }, cutter }))
     }
 
     /// The laneway, which must hold the robot where it starts, and the clearances.

@@ -28,7 +28,14 @@ pub fn timeseries_csv(model: &Model, run: &Run) -> String {
     }
     out.push_str(",x_rd.x,x_rd.y,x_rd.z,x_r.x,x_r.y,x_r.z,error_norm_m,rotation_error_rad");
     out.push_str(",min_singular_value,rate_scale");
-    out.push_str(",head_left.x,head_left.y,head_left.z,head_right.x,head_right.y,head_right.z\n");
+    out.push_str(",head_left.x,head_left.y,head_left.z,head_right.x,head_right.y,head_right.z");
+    let cutting = run.cutting.as_ref();
+    if cutting.is_some() {
+        for arm in ["left", "right"] {
+            let _ = write!(out, ",{arm}.removed_m3,{arm}.cut_depth_m,{arm}.contact_area_m2");
+        }
+    }
+    out.push('\n');
     for s in &run.samples {
         let _ = write!(out, "{},{}", s.step, s.t);
         for values in [&s.q_desired, &s.q, &s.q_dot_command] {
@@ -43,6 +50,13 @@ pub fn timeseries_csv(model: &Model, run: &Run) -> String {
         let _ = write!(out, ",{},{},{},{}", s.position_error, rotation, s.min_singular_value, s.rate_scale);
         for v in s.heads.iter().flatten() {
             let _ = write!(out, ",{v}");
+        }
+        // what each head removed over the control period that ended at this row's time
+        if let Some(c) = cutting {
+            let heads = s.step.checked_sub(1).and_then(|k| c.samples.get(k)).copied().unwrap_or_default();
+            for h in heads {
+                let _ = write!(out, ",{},{},{}", h.volume, h.depth, h.contact_area);
+            }
         }
         out.push('\n');
     }

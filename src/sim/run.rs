@@ -9,8 +9,9 @@
 
 use crate::robot::kinematics::head_poses;
 use crate::sim::controller::{self, ControlStep};
+use crate::sim::cutting::{Cutting, CuttingReport};
 use crate::sim::model::Model;
-use crate::sim::monitor::{Monitor, MonitorReport};
+use crate::sim::monitor::{Monitor, MonitorReport, RockStep};
 use crate::sim::plant::{Plant, PlantError};
 
 /// What the loop recorded at one control step.
@@ -67,6 +68,8 @@ pub struct Run {
     pub physics_steps: usize,
     /// What the proximity monitor found.
     pub monitor: MonitorReport,
+    /// What the drums cut, with a rock.
+    pub cutting: Option<CuttingReport>,
 }
 
 /// Runs a model to the end (or to its first failure). `progress` is told each control
@@ -75,6 +78,7 @@ pub fn run(model: &Model, progress: &mut dyn FnMut(usize)) -> Run {
     let mut state = State {
         samples: Vec::with_capacity(model.control_steps.min(100_000)),
         monitor: Some(Monitor::new(model)),
+        cutting: model.rock.as_ref().map(Cutting::new),
         physics_steps: 0,
         t: 0.0,
     };
@@ -88,13 +92,18 @@ pub fn run(model: &Model, progress: &mut dyn FnMut(usize)) -> Run {
         },
     };
     let monitor = state.monitor.take().map(Monitor::finish).unwrap_or_default();
-    Run { samples: state.samples, outcome, physics_steps: state.physics_steps, monitor }
+    let cutting = match (state.cutting.take(), &model.rock) {
+        (Some(c), Some(rock)) => Some(c.finish(rock, state.t)),
+        _ => None,
+    };
+    Run { samples: state.samples, outcome, physics_steps: state.physics_steps, monitor, cutting }
 }
 
 /// What the loop has gathered so far (kept when a run fails).
 struct State {
     samples: Vec<Sample>,
     monitor: Option<Monitor>,
+    cutting: Option<Cutting>,
     physics_steps: usize,
     /// Time of the last physics step, s.
     t: f64,
@@ -110,7 +119,11 @@ impl State {
         let dt = model.physics_step;
         let mut poses = Vec::with_capacity(model.robot.links.len());
         plant.link_poses_f32(&mut poses);
-        monitor.check(0.0, &poses, true);
+        // the start as placed (a shape set into the rock is in it), then the drums' first cut
+        monitor.check_with_rock(0.0, &poses, true, rock_step(&self.cutting, [None, None]));
+        if let (Some(cutting), Some(rock)) = (self.cutting.as_mut(), &model.rock) {
+            cutting.cut(rock, &poses);
+        }
         for k in 0..model.control_steps {
             let t = k as f64 * model.control_period;
 
@@ -134,12 +147,24 @@ impl State {
                 }
                 self.physics_steps += 1;
                 plant.link_poses_f32(&mut poses);
-                monitor.check(now, &poses, i == model.substeps);
+                let drums = match (self.cutting.as_mut(), &model.rock) {
+                    (Some(cutting), Some(rock)) => cutting.cut(rock, &poses),
+                    _ => [None, None],
+                };
+                monitor.check_with_rock(now, &poses, i == model.substeps, rock_step(&self.cutting, drums));
+            }
+            if let Some(cutting) = self.cutting.as_mut() {
+                cutting.end_control_step(k + 1, t + model.control_period);
             }
             progress(k + 1);
         }
         Outcome::Completed
     }
+}
+
+/// The rock as the monitor sees it at a check.
+fn rock_step(cutting: &Option<Cutting>, drums: [Option<f64>; 2]) -> Option<RockStep<'_>> {
+    cutting.as_ref().map(|c| RockStep { face: c.face(), drums })
 }
 
 fn describe(e: &PlantError) -> String {

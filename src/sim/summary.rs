@@ -104,8 +104,8 @@ pub struct Summary {
     pub min_arm_arm_distance_m: Option<f64>,
     pub min_arm_arm_time_s: Option<f64>,
     pub min_arm_arm_pair: Option<[String; 2]>,
-    /// Smallest distance between an arm link and a laneway surface (a cutter head and the
-    /// face excepted), m, when and which.
+    /// Smallest distance between an arm link and a laneway surface or the rock ahead of
+    /// the face (the drums, which cut rock, excepted where there is a rock), m, when and which.
     pub min_arm_wall_distance_m: Option<f64>,
     pub min_arm_wall_time_s: Option<f64>,
     pub min_arm_wall_pair: Option<[String; 2]>,
@@ -118,9 +118,11 @@ pub struct Summary {
     pub collision_count: usize,
     pub proximity_count: usize,
     pub cutting_count: usize,
-    /// Deepest a cutting drum went into the face, m: how far along the face normal the
-    /// drum itself is in the rock (at most its own extent).
+    /// The thickest layer a drum removed in one physics step, m (at most the drum's own
+    /// extent along x).
     pub max_cutting_depth_m: Option<f64>,
+    /// What the drums cut and the section they left, with a rock.
+    pub cutting: Option<CuttingSummary>,
     /// The earliest collision.
     pub first_collision: Option<FirstCollision>,
     /// Physics steps checked, exact parry queries and shape casts made by the monitor.
@@ -128,6 +130,89 @@ pub struct Summary {
     pub monitor_queries: usize,
     pub monitor_sweeps: usize,
     pub paper: PaperFigures,
+}
+
+/// The rock's figures of a run: excavation and forming quality.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct CuttingSummary {
+    /// x of the initial face plane in the world frame, m.
+    pub face_x_m: f64,
+    /// Edge of the face's height-field cells, m.
+    pub cell_m: f64,
+    /// Rock removed in all, m³, and by material (the strata's names).
+    pub removed_volume_m3: f64,
+    pub removed_by_material_m3: BTreeMap<String, f64>,
+    /// Of it, coal (materials named coal) and other rock, m³.
+    pub coal_volume_m3: f64,
+    pub rock_volume_m3: f64,
+    /// Mass removed, t.
+    pub removed_mass_t: f64,
+    /// Per head (left, right), m³.
+    pub removed_per_head_m3: [f64; 2],
+    /// Removed volume over the simulated time, m³/h.
+    pub excavation_rate_m3_per_h: f64,
+    /// The median removal over the design section's cells, m, and it over the simulated
+    /// time, m/h: how far the face advanced.
+    pub advance_m: f64,
+    pub advance_m_per_h: f64,
+    /// Forming quality at the station x (m, world frame): the rock left inside the design
+    /// section (underbreak) and taken outside it (overbreak): area m², the largest
+    /// thickness m (depth inside, or beyond, the outline) and where (y, z) m.
+    pub station_x_m: f64,
+    pub underbreak_area_m2: f64,
+    pub underbreak_max_m: f64,
+    pub underbreak_at_m: Option<[f64; 2]>,
+    pub overbreak_area_m2: f64,
+    pub overbreak_max_m: f64,
+    pub overbreak_at_m: Option<[f64; 2]>,
+    /// The face's relief over the design section's cut cells (greatest minus least
+    /// removal): the scallops the passes leave, m.
+    pub scallop_height_m: f64,
+    /// Area cut open at the station and the design section's area, m².
+    pub cut_area_m2: f64,
+    pub design_area_m2: f64,
+}
+
+impl CuttingSummary {
+    fn of(model: &Model, run: &Run) -> Option<CuttingSummary> {
+        let (rock, c) = (model.rock.as_ref()?, run.cutting.as_ref()?);
+        let materials = rock.model.strata().materials();
+        let mut by_material = BTreeMap::new();
+        for (m, &v) in materials.iter().zip(&c.by_material) {
+            *by_material.entry(m.name.clone()).or_insert(0.0) += v;
+        }
+        let is_coal = |name: &str| name.eq_ignore_ascii_case("coal");
+        let coal: f64 = materials.iter().zip(&c.by_material).filter(|(m, _)| is_coal(&m.name)).map(|(_, v)| v).sum();
+        let removed = c.face.removed_volume();
+        let hours = run.samples.len() as f64 * model.control_period / 3600.0;
+        let per_hour = |v: f64| if hours > 0.0 { v / hours } else { 0.0 };
+        let advance = crate::sim::rock::quality::median_removal(&rock.model, &c.face, &rock.design);
+        let q = &c.quality;
+        let grid = rock.model.grid();
+        Some(CuttingSummary {
+            face_x_m: grid.x0,
+            cell_m: grid.cell,
+            removed_volume_m3: removed,
+            removed_by_material_m3: by_material,
+            coal_volume_m3: coal,
+            rock_volume_m3: c.by_material.iter().sum::<f64>() - coal,
+            removed_mass_t: c.samples.iter().flatten().map(|h| h.mass).sum::<f64>() / 1000.0,
+            removed_per_head_m3: [0, 1].map(|a| c.samples.iter().map(|h| h[a].volume).sum()),
+            excavation_rate_m3_per_h: per_hour(removed),
+            advance_m: advance,
+            advance_m_per_h: per_hour(advance),
+            station_x_m: q.station,
+            underbreak_area_m2: q.underbreak.area,
+            underbreak_max_m: q.underbreak.largest,
+            underbreak_at_m: q.underbreak.at.map(|(y, z)| [y, z]),
+            overbreak_area_m2: q.overbreak.area,
+            overbreak_max_m: q.overbreak.largest,
+            overbreak_at_m: q.overbreak.at.map(|(y, z)| [y, z]),
+            scallop_height_m: q.relief,
+            cut_area_m2: q.cut_area,
+            design_area_m2: q.design_area,
+        })
+    }
 }
 
 /// The earliest collision of a run.
@@ -219,12 +304,11 @@ impl Summary {
             collision_count: m.count(EventKind::Collision),
             proximity_count: m.count(EventKind::Proximity),
             cutting_count: m.count(EventKind::Cutting),
-            max_cutting_depth_m: m
-                .events
-                .iter()
-                .filter(|e| e.kind == EventKind::Cutting)
-                .map(|e| -e.distance)
-                .reduce(f64::max),
+            max_cutting_depth_m: run
+                .cutting
+                .as_ref()
+                .and_then(|c| c.samples.iter().flatten().map(|h| h.depth).filter(|&d| d > 0.0).reduce(f64::max)),
+            cutting: CuttingSummary::of(model, run),
             first_collision: m.first_collision().map(|e| FirstCollision {
                 time_s: e.start,
                 link: e.link.clone(),

@@ -16,9 +16,10 @@
 //! holds how far beyond the initial face x0 (along +x) the rock on its centre line
 //! {(x, y_c, z_c)} has been removed, so the rock surface is at x0 + removed, and no
 //! further than `depth`. One surface per cell means no overhangs: where the drum meets a
-//! cell's centre line over [x1, x2] and x2 lies beyond the surface, all the rock up to
-//! x2 goes, so a drum sumped deeper than its own length also clears the column behind
-//! it, and rock beyond the grid's (y, z) extent is not modelled.
+//! cell's centre line over [x1, x2], x2 lies beyond the surface and the drum reaches the
+//! rock from open space (x1 at or before the deepest removal of the cell and its four
+//! neighbours), all the rock up to x2 goes; a drum set into the rock with no open space
+//! around cuts nothing. Rock beyond the grid's (y, z) extent is not modelled.
 //!
 //! The drum is a cylinder in its own frame: centre at the origin, axis along local z (the
 //! URDF cylinder convention); its pose maps the drum frame to the world W. A cut sweeps
@@ -242,6 +243,9 @@ pub struct Cut {
     pub contact_area: f64,
     /// Mass removed, kg (from the materials' densities).
     pub mass: f64,
+    /// The longest chord of the drum through rock it could not reach (no open space
+    /// around it), m: how deep a drum set into the rock is in it; 0 when none.
+    pub buried: f64,
 }
 
 /// The face's state: how far the rock of each cell has been removed.
@@ -272,6 +276,7 @@ impl Face {
             poses: Vec::new(),
             reach: vec![0.0; stride],
             last: vec![0.0; stride],
+            open: vec![0.0; stride],
             dirty: Vec::new(),
             marks: vec![false; blocks],
         };
@@ -315,6 +320,35 @@ impl Face {
         }
         let (least, greatest) = self.pyramid.range(&self.removed, self.stride, rect);
         Some((self.grid.x0 + least, self.grid.x0 + greatest))
+    }
+
+    /// Every block of the pyramid's level `level` (level 0: 8 × 8 cells, level 1: 64 ×
+    /// 64, …, the top level if `level` is beyond it) overlapping `rect`, as the block's cells
+    /// (clipped to the grid) and the least and greatest surface x over them (m, in W).
+    pub fn blocks(&self, level: usize, rect: CellRect) -> impl Iterator<Item = (CellRect, f64, f64)> + '_ {
+        let rect = self.clamp(rect);
+        let level = &self.pyramid.levels[level.min(self.pyramid.levels.len() - 1)];
+        let (ny, nz, x0, span) = (self.grid.ny, self.grid.nz, self.grid.x0, level.span);
+        let columns = rect.i0 / span..rect.i1.div_ceil(span);
+        let rows = if rect.i0 < rect.i1 { rect.j0 / span..rect.j1.div_ceil(span) } else { 0..0 };
+        rows.flat_map(move |bj| {
+            columns.clone().map(move |bi| {
+                let cells = CellRect {
+                    i0: bi * span,
+                    i1: ((bi + 1) * span).min(ny),
+                    j0: bj * span,
+                    j1: ((bj + 1) * span).min(nz),
+                };
+                let k = bj * level.across + bi;
+                (cells, x0 + level.min[k], x0 + level.max[k])
+            })
+        })
+    }
+
+    /// A lower bound of the surface x over `rect` (m, in W): the least over the level-1
+    /// blocks (64 × 64 cells) that overlap it, read without scanning a cell.
+    pub fn least_bound(&self, rect: CellRect) -> Option<f64> {
+        self.blocks(1, rect).map(|(_, least, _)| least).reduce(f64::min)
     }
 
     /// Every cell of `rect` as (i, j, surface x in W), row by row.
@@ -386,7 +420,7 @@ impl Face {
         }
 
         // the rows, then the pyramid over the blocks that changed
-        let Scratch { poses, reach, last, dirty, marks } = &mut scratch;
+        let Scratch { poses, reach, last, open, dirty, marks } = &mut scratch;
         let mut cut = run(Rows {
             grid: &grid,
             stride: self.stride,
@@ -396,6 +430,7 @@ impl Face {
             removed: &mut self.removed,
             reach: &mut *reach,
             last: &mut *last,
+            open: &mut *open,
             dirty: &mut *dirty,
             marks: &mut *marks,
             model,
@@ -446,6 +481,9 @@ struct Scratch {
     reach: Vec<f64>,
     /// Per cell of a row: the drum's far end at the final sub-pose.
     last: Vec<f64>,
+    /// Per cell of a row: the deepest removal of the cell and its four neighbours, before
+    /// the cut: how far into the rock the open space around the cell reaches.
+    open: Vec<f64>,
     /// The level-0 blocks a cut changed, each once …
     dirty: Vec<usize>,
     /// … marked here.
@@ -519,6 +557,7 @@ struct Rows<'a> {
     removed: &'a mut [f64],
     reach: &'a mut [f64],
     last: &'a mut [f64],
+    open: &'a mut [f64],
     dirty: &'a mut Vec<usize>,
     marks: &'a mut [bool],
     model: &'a RockModel,
@@ -529,8 +568,9 @@ impl Kernel for Rows<'_> {
 
     #[inline(always)]
     fn run(self) -> Cut {
-        let Rows { grid, stride, drum: (r, h), poses, level0, removed, reach, last, dirty, marks, model } = self;
+        let Rows { grid, stride, drum: (r, h), poses, level0, removed, reach, last, open, dirty, marks, model } = self;
         let mut cut = Cut::default();
+        let mut buried = 0.0f64;
         let area = grid.cell * grid.cell;
         let offsets: [f64; LANES] = std::array::from_fn(|k| k as f64 * grid.cell);
         let j_lo = poses.iter().map(|p| p.j.0).min().unwrap_or(0);
@@ -542,6 +582,27 @@ impl Kernel for Rows<'_> {
             let ib = covering().map(|p| p.i.1.div_ceil(BLOCK) * BLOCK).max().unwrap_or(ia).min(stride);
             reach[ia..ib].fill(f64::NEG_INFINITY);
             last[ia..ib].fill(f64::NEG_INFINITY);
+            // how far the open space reaches at each cell: its own removal and its four
+            // neighbours' (the row below already cut by this call, the one above not yet)
+            let ny = grid.ny;
+            for i in ia..ib.min(ny) {
+                let own = removed[j * stride + i];
+                let mut deepest = own;
+                if i > 0 {
+                    deepest = deepest.max(removed[j * stride + i - 1]);
+                }
+                if i + 1 < ny {
+                    deepest = deepest.max(removed[j * stride + i + 1]);
+                }
+                if j > 0 {
+                    deepest = deepest.max(removed[(j - 1) * stride + i]);
+                }
+                if j + 1 < grid.nz {
+                    deepest = deepest.max(removed[(j + 1) * stride + i]);
+                }
+                open[i] = deepest;
+            }
+            open[ib.min(ny)..ib].fill(f64::NEG_INFINITY);
             let (_, zc) = grid.cell_centre(0, j);
             let bj = j / BLOCK;
             for p in covering() {
@@ -552,15 +613,35 @@ impl Kernel for Rows<'_> {
                 let (target, _) = target.as_chunks_mut::<LANES>();
                 let (b0, b1) = (p.i.0 / BLOCK, p.i.1.div_ceil(BLOCK));
                 let least = &level0.min[bj * level0.across..][b0..b1];
-                for ((b, out), &least) in target[b0..b1].iter_mut().enumerate().zip(least) {
+                let (opens, _) = open.as_chunks::<LANES>();
+                for (((b, out), &least), open) in target[b0..b1].iter_mut().enumerate().zip(least).zip(&opens[b0..b1]) {
                     if least >= p.xmax {
                         continue;
                     }
                     let dy0 = (((b0 + b) * BLOCK) as f64 + 0.5) * grid.cell + row.y_offset;
                     match (p.parallel, p.perpendicular) {
-                        (true, _) => far_ends::<PARALLEL>(p, &row, dy0, &offsets, h, grid.depth, out),
-                        (_, true) => far_ends::<PERPENDICULAR>(p, &row, dy0, &offsets, h, grid.depth, out),
-                        _ => far_ends::<GENERAL>(p, &row, dy0, &offsets, h, grid.depth, out),
+                        (true, _) => {
+                            far_ends::<PARALLEL>(p, &row, dy0, &offsets, h, grid.depth, open, out, &mut buried)
+                        }
+                        (_, true) => {
+                            far_ends::<PERPENDICULAR>(p, &row, dy0, &offsets, h, grid.depth, open, out, &mut buried)
+                        }
+                        _ => far_ends::<GENERAL>(p, &row, dy0, &offsets, h, grid.depth, open, out, &mut buried),
+                    }
+                }
+                // what this sub-pose opened is open space for the next ones along the row
+                if poses.len() > 1 {
+                    let (lo, hi) = ((b0 * BLOCK).max(ia), (b1 * BLOCK).min(ib).min(ny));
+                    let cut = if p.last { &*last } else { &*reach };
+                    for i in lo..hi {
+                        let mut deepest = open[i].max(cut[i]);
+                        if i > lo {
+                            deepest = deepest.max(cut[i - 1]);
+                        }
+                        if i + 1 < hi {
+                            deepest = deepest.max(cut[i + 1]);
+                        }
+                        open[i] = deepest;
                     }
                 }
             }
@@ -599,6 +680,7 @@ impl Kernel for Rows<'_> {
             cut.depth = thickest.iter().fold(cut.depth, |a, &b| a.max(b));
             cut.contact_area += touching.iter().sum::<u32>() as f64 * area;
         }
+        cut.buried = buried;
         cut
     }
 }
@@ -620,7 +702,8 @@ const PERPENDICULAR: u8 = 2;
 
 /// Raises `out` to the far end x2 − x0 (at most `depth`) of the drum on the centre
 /// lines of [`LANES`] cells of a row, dy = `dy0` + `offsets` from the drum's centre
-/// (no change where a line misses it). With u = x − c_x and β = (p − c)·a at u = 0: the
+/// (no change where a line misses it, or where the drum's near end x1 − x0 on the line
+/// lies beyond `open`: a drum set into the rock cannot reach what no open space touches). With u = x − c_x and β = (p − c)·a at u = 0: the
 /// axial slab is |a_x u + β| ≤ h, the radial condition
 /// (1 − a_x²) u² − 2 a_x β u + |p − c|²_(u=0) − β² − r² ≤ 0; `PARALLEL` (axis along x)
 /// and `PERPENDICULAR` (axis across x) drop the term that vanishes.
@@ -632,7 +715,9 @@ fn far_ends<const KIND: u8>(
     offsets: &[f64; LANES],
     h: f64,
     depth: f64,
+    open: &[f64; LANES],
     out: &mut [f64; LANES],
+    buried: &mut f64,
 ) {
     for k in 0..LANES {
         let dy = dy0 + offsets[k];
@@ -657,10 +742,19 @@ fn far_ends<const KIND: u8>(
         let far = if u2 < hi { u2 } else { hi };
         let x2 = far + p.c[0];
         let x2 = if x2 < depth { x2 } else { depth };
-        let hit = radial & slab & (near <= far) & (x2 > out[k]);
+        let reached = near + p.c[0] <= open[k] + CONNECTED;
+        let inside = radial & slab & (near <= far);
+        let hit = inside & (x2 > out[k]) & reached;
+        // a chord through rock no open space reaches: its whole length is in the rock
+        let chord = if inside & !reached { far - near } else { 0.0 };
+        *buried = if chord > *buried { chord } else { *buried };
         out[k] = if hit { x2 } else { out[k] };
     }
 }
+
+/// How far beyond the open space a drum's near end may lie and still reach the rock, m
+/// (rounding only).
+const CONNECTED: f64 = 1e-9;
 
 /// Least and greatest removal over square blocks of cells: level 0 over 8 × 8 cells,
 /// level l + 1 over 8 × 8 blocks of level l, up to a single block.
@@ -978,10 +1072,16 @@ mod tests {
         assert!((next.depth - 0.03).abs() < 1e-12, "a further 3 cm: depth {}", next.depth);
         assert!((next.volume - first.volume * 0.03 / 0.2).abs() < 1e-12, "the same disc, 3 cm: {}", next.volume);
 
-        // sumped 1.5 m, deeper than its 1 m length, in one jump: the column behind it goes too
+        // set 1.5 m deep, deeper than its 1 m length, with no open space around it: it
+        // cannot reach the rock, and cuts nothing
         let mut deep = Face::new(&model);
         let jump = deep.cut(&model, &DRUM, &at(1.5), &at(1.5));
-        assert!((jump.volume / first.volume - 1.5 / 0.2).abs() < 1e-9, "deep sump clears the column: {}", jump.volume);
+        assert_eq!(jump.volume, 0.0, "a drum set into the rock cuts nothing");
+        // sumped there from outside, 5 cm a step, it bores on past its own length
+        let mut bored = Face::new(&model);
+        let total: f64 =
+            (0..30).map(|k| bored.cut(&model, &DRUM, &at(0.05 * k as f64), &at(0.05 * (k + 1) as f64)).volume).sum();
+        assert!((total / first.volume - 1.5 / 0.2).abs() < 1e-9, "bored 1.5 m: {total} vs {}", first.volume * 7.5);
     }
 
     /// x2 is the far end of the drum on a line when points just short of it are inside
@@ -1018,9 +1118,39 @@ mod tests {
             let dy0 = (i as f64 + 0.5) * grid.cell + row.y_offset;
             let mut out = [f64::NEG_INFINITY; LANES];
             match (p.parallel, p.perpendicular) {
-                (true, _) => far_ends::<PARALLEL>(&p, &row, dy0, &[0.0; LANES], h, 100.0, &mut out),
-                (_, true) => far_ends::<PERPENDICULAR>(&p, &row, dy0, &[0.0; LANES], h, 100.0, &mut out),
-                _ => far_ends::<GENERAL>(&p, &row, dy0, &[0.0; LANES], h, 100.0, &mut out),
+                (true, _) => far_ends::<PARALLEL>(
+                    &p,
+                    &row,
+                    dy0,
+                    &[0.0; LANES],
+                    h,
+                    100.0,
+                    &[f64::INFINITY; LANES],
+                    &mut out,
+                    &mut 0.0,
+                ),
+                (_, true) => far_ends::<PERPENDICULAR>(
+                    &p,
+                    &row,
+                    dy0,
+                    &[0.0; LANES],
+                    h,
+                    100.0,
+                    &[f64::INFINITY; LANES],
+                    &mut out,
+                    &mut 0.0,
+                ),
+                _ => far_ends::<GENERAL>(
+                    &p,
+                    &row,
+                    dy0,
+                    &[0.0; LANES],
+                    h,
+                    100.0,
+                    &[f64::INFINITY; LANES],
+                    &mut out,
+                    &mut 0.0,
+                ),
             }
             let x2 = out[0];
             let at = |x: f64| Vector3::new(x, yc, zc);

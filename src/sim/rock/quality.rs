@@ -87,6 +87,20 @@ impl DesignSection {
         }
     }
 
+    /// Whether (y, z) in W lies inside the section (its outline included).
+    pub fn contains(&self, y: f64, z: f64) -> bool {
+        let half = self.width / 2.0;
+        let (left, right, top) = (self.center_y - half, self.center_y + half, self.springing());
+        let in_walls = y >= left && y <= right && z >= self.floor;
+        match self.arch() {
+            None => in_walls && z <= top,
+            Some((zc, radius)) => {
+                let (dy, dz) = (y - self.center_y, z - zc);
+                in_walls && (z <= top || dy * dy + dz * dz <= radius * radius)
+            }
+        }
+    }
+
     /// Signed distance from (y, z) in W to the section's outline, m: positive inside,
     /// exact (the nearest of the floor, the walls and the roof or arch).
     pub fn signed_distance(&self, y: f64, z: f64) -> f64 {
@@ -104,12 +118,13 @@ impl DesignSection {
             Some((zc, radius)) => {
                 // the arc: the circle's points at or above the springing line
                 let (dy, dz) = (y - self.center_y, z - zc);
-                let from_centre = dy.hypot(dz);
+                let from_centre = (dy * dy + dz * dz).sqrt();
                 let on_arc = from_centre == 0.0 || zc + radius * dz / from_centre >= top;
                 let to_arc = if on_arc {
                     (from_centre - radius).abs()
                 } else {
-                    (y - left).hypot(z - top).min((y - right).hypot(z - top))
+                    let corner = |wall: f64| ((y - wall) * (y - wall) + (z - top) * (z - top)).sqrt();
+                    corner(left).min(corner(right))
                 };
                 nearest = nearest.min(to_arc);
                 in_walls && (z <= top || from_centre <= radius)
@@ -124,7 +139,8 @@ fn segment_distance(p: (f64, f64), a: (f64, f64), b: (f64, f64)) -> f64 {
     let (ex, ey) = (b.0 - a.0, b.1 - a.1);
     let length2 = ex * ex + ey * ey;
     let t = if length2 > 0.0 { (((p.0 - a.0) * ex + (p.1 - a.1) * ey) / length2).clamp(0.0, 1.0) } else { 0.0 };
-    (p.0 - a.0 - t * ex).hypot(p.1 - a.1 - t * ey)
+    let (dx, dy) = (p.0 - a.0 - t * ex, p.1 - a.1 - t * ey);
+    (dx * dx + dy * dy).sqrt()
 }
 
 /// Under- or overbreak at a station.
@@ -164,21 +180,25 @@ pub fn station(model: &RockModel, face: &Face, section: &DesignSection) -> f64 {
     if let Some(x) = model.station() {
         return x;
     }
+    model.grid().x0 + 0.5 * median_removal(model, face, section)
+}
+
+/// The median removal over the design section's cells, m (0 where no cell is inside):
+/// how far the face advanced.
+pub fn median_removal(model: &RockModel, face: &Face, section: &DesignSection) -> f64 {
     let mut inside: Vec<f64> = all_cells(face)
         .filter(|&(i, j, _)| {
             let (y, z) = model.cell_centre(i, j);
-            section.signed_distance(y, z) >= 0.0
+            section.contains(y, z)
         })
         .map(|(i, j, _)| face.removed(i, j))
         .collect();
-    let x0 = model.grid().x0;
     let n = inside.len();
     if n == 0 {
-        return x0;
+        return 0.0;
     }
     inside.sort_unstable_by(f64::total_cmp);
-    let median = if n % 2 == 1 { inside[n / 2] } else { 0.5 * (inside[n / 2 - 1] + inside[n / 2]) };
-    x0 + 0.5 * median
+    if n % 2 == 1 { inside[n / 2] } else { 0.5 * (inside[n / 2 - 1] + inside[n / 2]) }
 }
 
 /// The forming quality of `face` at the station x = `station` (m, in W).

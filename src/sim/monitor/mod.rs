@@ -13,10 +13,16 @@
 //! pass through another link between two checks is still found; the contact's time and
 //! points then come from the cast, and set the minimum.
 //!
-//! Only a cutting drum (the tip's collision shape `Robot::drums` names) touching the
-//! rock face is cutting, its depth the length of the drum in the rock; any other shape
-//! touching rock, the platform or the other arm, the tube behind the drum included, is
-//! a collision.
+//! With a rock (a face ahead of the machine), every shape but a drum is also checked
+//! against the rock the drums have left (`rock`, the height field's columns), and that
+//! distance joins the arm–wall figure. Only a cutting drum (the tip's collision shape
+//! `Robot::drums` names) may touch rock: in the rock ahead of the face it is cutting (the
+//! rock stage says how deep), and against a laneway surface it cuts the wall (overbreak,
+//! which the forming quality reports), not a collision. Any other shape touching rock,
+//! the platform or the other arm, the tube behind the drum included, is a collision.
+//! Without a rock the laneway is a boundary: a drum touching it collides too.
+
+mod rock;
 
 use rapier3d::math::{Pose, Vector};
 use rapier3d::parry::query::{self, ShapeCastOptions};
@@ -25,6 +31,7 @@ use rapier3d::parry::shape::{Ball, Capsule, Cuboid, Cylinder, SharedShape};
 use crate::robot::{Arm, Geometry, Robot};
 use crate::sim::laneway::{self, Surface};
 use crate::sim::model::Model;
+use crate::sim::rock::Face;
 
 /// What an episode of nearness was.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -33,7 +40,7 @@ pub enum EventKind {
     Proximity,
     /// Touching or interpenetrating.
     Collision,
-    /// A cutter head in the rock face.
+    /// A cutting drum in the rock (ahead of the face, or a laneway wall it cuts).
     Cutting,
 }
 
@@ -196,9 +203,24 @@ struct PairList {
     a: usize,
     b: usize,
     shapes: Vec<(usize, usize)>,
-    /// A drum against the face: touching is cutting.
+    /// A drum against the rock: touching is cutting.
     cutting: bool,
     open: [Option<Event>; 3],
+    /// Against the rock: a lower bound of the distance now, from the last exact one less
+    /// how far the shapes have moved since (the drums only take rock away, which cannot
+    /// bring it nearer).
+    known: f32,
+}
+
+/// The pseudo-surface index of the rock ahead of the face, in a pair's `b`.
+const ROCK: usize = usize::MAX;
+
+/// The rock at one check: the face as the drums have left it, and how deep each drum
+/// (left, right) cut in it over the step (`None`: not in the rock).
+#[derive(Clone, Copy)]
+pub struct RockStep<'a> {
+    pub face: &'a Face,
+    pub drums: [Option<f64>; 2],
 }
 
 /// The monitor: the geometry, and the state of every pair.
@@ -211,13 +233,22 @@ pub struct Monitor {
     clearance: [f32; 3],
     /// Shape poses and bounding-sphere centres at the previous check.
     previous: Option<(Vec<Pose>, Vec<Vector>)>,
+    /// How far each shape's points moved at most since the previous check, m.
+    moved: Vec<f32>,
     world: Vec<Pose>,
     centers: Vec<Vector>,
     report: MonitorReport,
     last_t: f64,
     /// The smallest bounding radius of a link shape, m.
     smallest_radius: f32,
+    /// The tip links, left and right.
+    tips: [usize; 2],
 }
+
+/// How far from the rock the monitor measures a shape's distance exactly, m: the least
+/// it reports against the rock is at most this (the rock is the arm–wall figure's only
+/// when nearer than the walls).
+const ROCK_REACH: f32 = 2.0;
 
 fn shape_of(geometry: &Geometry) -> (SharedShape, Pose) {
     match *geometry {
@@ -255,11 +286,19 @@ impl Monitor {
     /// The monitor of a model's robot, laneway and clearances.
     pub fn new(model: &Model) -> Monitor {
         let surfaces = model.laneway.as_ref().map(laneway::surfaces).unwrap_or_default();
-        Monitor::with_geometry(&model.robot, surfaces, [model.clearance.arm_arm, model.clearance.arm_wall])
+        let clearance = [model.clearance.arm_arm, model.clearance.arm_wall];
+        Monitor::build(&model.robot, surfaces, clearance, model.rock.is_some())
     }
 
-    /// A monitor for a robot, rock surfaces and clearances (arm–arm, arm–wall), m.
+    /// A monitor for a robot, laneway surfaces and clearances (arm–arm, arm–wall), m,
+    /// with no rock ahead of a face.
     pub fn with_geometry(robot: &Robot, surfaces: Vec<Surface>, clearance: [f64; 2]) -> Monitor {
+        Monitor::build(robot, surfaces, clearance, false)
+    }
+
+    /// The monitor's pairs; with `rock`, every shape but the drums against the rock too, and
+    /// the drums cutting (the rock ahead of the face and the walls).
+    pub fn build(robot: &Robot, surfaces: Vec<Surface>, clearance: [f64; 2], rock: bool) -> Monitor {
         let mut shapes = Vec::new();
         for (l, link) in robot.links.iter().enumerate() {
             let drum = robot.tips.iter().position(|&t| t == l).and_then(|arm| robot.drums[arm]);
@@ -292,6 +331,7 @@ impl Monitor {
                         shapes: list,
                         cutting: false,
                         open: Default::default(),
+                        known: 0.0,
                     });
                 }
             }
@@ -316,23 +356,26 @@ impl Monitor {
                         shapes: list,
                         cutting: false,
                         open: Default::default(),
+                        known: 0.0,
                     });
                 }
             }
         }
-        // every arm (and moving platform) shape against every surface; a drum against the
-        // face is a pair of its own, cutting
+        // every arm (and moving platform) shape against every surface and the rock; with a
+        // rock, a drum's shapes are pairs of their own, cutting
         let moving_body = |l: usize| robot.links[l].arm.is_none() && robot.links[l].parent_joint.is_some();
-        for (s, surface) in surfaces.iter().enumerate() {
+        let targets = (0..surfaces.len()).chain(rock.then_some(ROCK));
+        for s in targets {
+            let floor = s != ROCK && surfaces[s].name == "floor";
             for l in 0..robot.links.len() {
-                let checked = robot.links[l].arm.is_some() || (moving_body(l) && surface.name != "floor");
+                let checked = robot.links[l].arm.is_some() || (moving_body(l) && !floor);
                 if !checked {
                     continue;
                 }
                 for cutting in [false, true] {
                     let list: Vec<(usize, usize)> = shapes_of(l)
                         .into_iter()
-                        .filter(|&i| (shapes[i].drum && surface.name == "face") == cutting)
+                        .filter(|&i| (shapes[i].drum && rock) == cutting)
                         .map(|i| (i, s))
                         .collect();
                     if !list.is_empty() {
@@ -343,6 +386,7 @@ impl Monitor {
                             shapes: list,
                             cutting,
                             open: Default::default(),
+                            known: 0.0,
                         });
                     }
                 }
@@ -359,10 +403,45 @@ impl Monitor {
             clearance: [clearance[0] as f32, clearance[1] as f32, clearance[0] as f32],
             previous: None,
             world: vec![Pose::IDENTITY; n],
+            moved: vec![0.0; n],
             centers: vec![Vector::ZERO; n],
             report: MonitorReport::default(),
             last_t: 0.0,
+            tips: robot.tips,
         }
+    }
+
+    /// The smallest signed distance (and closest points) of a pair against the rock, if
+    /// below `below` (else `below`, a lower bound).
+    fn exact_rock(&mut self, p: usize, face: &Face, below: f32) -> (f32, Vector, Vector) {
+        let mut best = (below, Vector::ZERO, Vector::ZERO);
+        for &(i, _) in &self.pairs[p].shapes {
+            self.report.queries += 1;
+            if let Some(found) = rock::distance(face, &*self.shapes[i].shape, &self.world[i], best.0) {
+                best = found;
+            }
+        }
+        best
+    }
+
+    /// A lower bound of a pair's distance to the rock: its shapes' boxes against the
+    /// least surface over their (y, z) footprint grown by `reach`, at most `reach`.
+    fn bound_rock(&self, p: usize, face: &Face, reach: f32) -> f32 {
+        let grid = face.grid();
+        self.pairs[p]
+            .shapes
+            .iter()
+            .map(|&(i, _)| {
+                let aabb = self.shapes[i].shape.compute_aabb(&self.world[i]);
+                let (r, x) = (reach as f64, aabb.maxs.x as f64);
+                let y = (aabb.mins.y as f64 - r, aabb.maxs.y as f64 + r);
+                let z = (aabb.mins.z as f64 - r, aabb.maxs.z as f64 + r);
+                match grid.cells_overlapping(y, z).and_then(|rect| face.least_bound(rect)) {
+                    Some(least) => ((least - x).max(0.0) as f32).min(reach),
+                    None => reach,
+                }
+            })
+            .fold(reach, f32::min)
     }
 
     /// The smallest signed distance (and closest points) of a pair at the current poses.
@@ -399,27 +478,12 @@ impl Monitor {
                         }
                     }
                 }
-                if pair.cutting {
-                    // a drum's depth in the rock is at most its own extent along the face
-                    // normal: a drum deeper than that is wholly in the rock
-                    dist = dist.max(-self.extent(i, self.surfaces[j].bound));
-                }
                 if dist < best.0 {
                     best = (dist, c.point1, c.point2);
                 }
             }
         }
         best
-    }
-
-    /// How far shape `i` reaches along the direction into the rock of a plane surface.
-    fn extent(&self, i: usize, bound: laneway::Bound) -> f32 {
-        let (Some(support), laneway::Bound::Plane { normal, .. }) = (self.shapes[i].shape.as_support_map(), bound)
-        else {
-            return f32::INFINITY;
-        };
-        let pose = &self.world[i];
-        normal.dot(support.support_point(pose, normal) - support.support_point(pose, -normal))
     }
 
     /// A lower bound on a pair's distance from the bounding spheres.
@@ -489,6 +553,11 @@ impl Monitor {
     /// Checks every pair at time `t` with the links at `poses` (`Robot::links` order);
     /// `sample` also records the smallest distances for the time series.
     pub fn check(&mut self, t: f64, poses: &[Pose], sample: bool) {
+        self.check_with_rock(t, poses, sample, None);
+    }
+
+    /// `check`, with the rock as the drums have left it.
+    pub fn check_with_rock(&mut self, t: f64, poses: &[Pose], sample: bool, rock: Option<RockStep>) {
         self.report.checks += 1;
         let t0 = self.last_t;
         self.last_t = t;
@@ -496,6 +565,15 @@ impl Monitor {
             let pose = poses[shape.link] * shape.local;
             self.world[s] = pose;
             self.centers[s] = poses[shape.link] * shape.center;
+        }
+        // how far each shape's points moved since the last check: its centre's move plus
+        // the turn times its bounding radius
+        if let Some((before, centers)) = &self.previous {
+            for s in 0..self.shapes.len() {
+                let w = (before[s].rotation.inverse() * self.world[s].rotation).w.abs().min(1.0);
+                let turn = 2.0 * w.acos();
+                self.moved[s] = (self.centers[s] - centers[s]).length() + turn * self.shapes[s].radius;
+            }
         }
         // could any pair have passed through another since the last check? Not unless a
         // shape moved further than the smallest shape's bounding radius
@@ -510,20 +588,48 @@ impl Monitor {
             let k = between as usize;
             let clearance = self.clearance[k];
             let best_so_far = self.report.min(between).map_or(f32::INFINITY, |c| c.distance as f32);
-            let lower = self.bound(p);
             let cutting = self.pairs[p].cutting;
-            let needed = lower < clearance || (!cutting && (lower < best_so_far || (sample && lower < step_min[k])));
+            let against_rock = self.pairs[p].b == ROCK;
+            // how far it must be looked at: the clearance, and the minima it could lower
+            let threshold =
+                clearance.max(best_so_far.min(ROCK_REACH)).max(if sample { step_min[k].min(ROCK_REACH) } else { 0.0 });
+            let lower = match (against_rock, rock) {
+                (true, Some(rock)) if cutting => {
+                    // a drum in the rock: the rock stage measured how deep
+                    let arm = self.tip_arm(self.pairs[p].a);
+                    arm.and_then(|a| rock.drums[a]).map_or(f32::INFINITY, |depth| -(depth as f32))
+                }
+                (true, Some(rock)) => {
+                    let moved = self.pairs[p].shapes.iter().map(|&(i, _)| self.moved[i]).fold(0.0, f32::max);
+                    let known = self.pairs[p].known - moved;
+                    self.pairs[p].known = known;
+                    self.bound_rock(p, rock.face, threshold.min(ROCK_REACH)).max(known)
+                }
+                (true, None) => f32::INFINITY,
+                _ => self.bound(p),
+            };
+            let needed = !(against_rock && cutting)
+                && (lower < clearance || (!cutting && (lower < best_so_far || (sample && lower < step_min[k]))));
             // the distance now (exact where it matters), or the first contact of a pass
             // through between two checks, with its time and points
             let (mut dist, mut pa, mut pb, mut at) = (lower, Vector::ZERO, Vector::ZERO, t);
             if needed {
-                (dist, pa, pb) = self.exact(p);
+                (dist, pa, pb) = match (against_rock, rock) {
+                    (true, Some(rock)) => {
+                        let found = self.exact_rock(p, rock.face, threshold);
+                        self.pairs[p].known = found.0;
+                        found
+                    }
+                    _ => self.exact(p),
+                };
             }
-            let swept = if fast && dist > 0.0 { self.swept_hit(p, t0, t) } else { None };
+            let swept = if fast && dist > 0.0 && !against_rock { self.swept_hit(p, t0, t) } else { None };
             if let Some((toi, a, b)) = swept {
                 (dist, pa, pb, at) = (0.0, a, b, toi);
             }
-            if (needed || swept.is_some()) && dist < best_so_far && !cutting {
+            // against the rock, `exact_rock` gives the threshold when the pair is beyond it
+            let exact = needed && !(against_rock && dist >= threshold);
+            if (exact || swept.is_some()) && dist < best_so_far && !cutting {
                 let closest = Closest {
                     distance: dist as f64,
                     t: at,
@@ -536,7 +642,7 @@ impl Monitor {
             }
             if !cutting && dist < step_min[k] {
                 step_min[k] = dist;
-                step_closest[k] = (needed || swept.is_some()).then_some((p, pa, pb));
+                step_closest[k] = (exact || swept.is_some()).then_some((p, pa, pb));
             }
             self.update_episodes(p, t, at, dist, pa, pb);
         }
@@ -571,8 +677,14 @@ impl Monitor {
         let pair = &self.pairs[p];
         match pair.between {
             Between::ArmArm | Between::ArmPlatform => self.link_names[pair.b].clone(),
+            Between::ArmWall if pair.b == ROCK => "rock".to_string(),
             Between::ArmWall => self.surfaces[pair.b].name.to_string(),
         }
+    }
+
+    /// The arm whose tip link `link` is.
+    fn tip_arm(&self, link: usize) -> Option<usize> {
+        self.tips.iter().position(|&t| t == link)
     }
 
     /// Opens, extends or closes the pair's episodes at the check at `t`; `dist` is the
@@ -678,8 +790,12 @@ mod tests {
     use std::path::Path;
 
     fn robot() -> Robot {
-        Robot::from_urdf_str(include_str!("../../urdf/dacr.urdf"), Path::new("urdf/dacr.urdf"), &RobotNames::default())
-            .unwrap()
+        Robot::from_urdf_str(
+            include_str!("../../../urdf/dacr.urdf"),
+            Path::new("urdf/dacr.urdf"),
+            &RobotNames::default(),
+        )
+        .unwrap()
     }
 
     fn poses(robot: &Robot, q: &[f64]) -> Vec<Pose> {

@@ -621,12 +621,12 @@ impl Kernel for Rows<'_> {
                     let dy0 = (((b0 + b) * BLOCK) as f64 + 0.5) * grid.cell + row.y_offset;
                     match (p.parallel, p.perpendicular) {
                         (true, _) => {
-                            far_ends::<PARALLEL>(p, &row, dy0, &offsets, h, grid.depth, open, out, &mut buried)
+                            far_ends::<PARALLEL>(p, &row, (dy0, &offsets), (h, grid.depth), open, out, &mut buried)
                         }
                         (_, true) => {
-                            far_ends::<PERPENDICULAR>(p, &row, dy0, &offsets, h, grid.depth, open, out, &mut buried)
+                            far_ends::<PERPENDICULAR>(p, &row, (dy0, &offsets), (h, grid.depth), open, out, &mut buried)
                         }
-                        _ => far_ends::<GENERAL>(p, &row, dy0, &offsets, h, grid.depth, open, out, &mut buried),
+                        _ => far_ends::<GENERAL>(p, &row, (dy0, &offsets), (h, grid.depth), open, out, &mut buried),
                     }
                 }
                 // what this sub-pose opened is open space for the next ones along the row
@@ -711,10 +711,8 @@ const PERPENDICULAR: u8 = 2;
 fn far_ends<const KIND: u8>(
     p: &SubPose,
     row: &RowTerms,
-    dy0: f64,
-    offsets: &[f64; LANES],
-    h: f64,
-    depth: f64,
+    (dy0, offsets): (f64, &[f64; LANES]),
+    (h, depth): (f64, f64),
     open: &[f64; LANES],
     out: &mut [f64; LANES],
     buried: &mut f64,
@@ -1121,10 +1119,8 @@ mod tests {
                 (true, _) => far_ends::<PARALLEL>(
                     &p,
                     &row,
-                    dy0,
-                    &[0.0; LANES],
-                    h,
-                    100.0,
+                    (dy0, &[0.0; LANES]),
+                    (h, 100.0),
                     &[f64::INFINITY; LANES],
                     &mut out,
                     &mut 0.0,
@@ -1132,10 +1128,8 @@ mod tests {
                 (_, true) => far_ends::<PERPENDICULAR>(
                     &p,
                     &row,
-                    dy0,
-                    &[0.0; LANES],
-                    h,
-                    100.0,
+                    (dy0, &[0.0; LANES]),
+                    (h, 100.0),
                     &[f64::INFINITY; LANES],
                     &mut out,
                     &mut 0.0,
@@ -1143,10 +1137,8 @@ mod tests {
                 _ => far_ends::<GENERAL>(
                     &p,
                     &row,
-                    dy0,
-                    &[0.0; LANES],
-                    h,
-                    100.0,
+                    (dy0, &[0.0; LANES]),
+                    (h, 100.0),
                     &[f64::INFINITY; LANES],
                     &mut out,
                     &mut 0.0,

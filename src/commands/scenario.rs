@@ -29,6 +29,9 @@ pub struct ScenarioArgs {
     /// collisions).
     #[arg(long, value_enum)]
     pub fail_on: Option<FailOn>,
+    /// Write no report.html (the page with the checks, the figures and the 3-D replay).
+    #[arg(long)]
+    pub no_report: bool,
 }
 
 /// The event kind that makes `--fail-on` exit non-zero.
@@ -97,6 +100,12 @@ pub fn run(args: &ScenarioArgs) -> Result<ExitCode> {
     let write_start = Instant::now();
     let summary = Summary::of(&model, &run);
     if let Err(e) = dacr::sim::outputs::write(&model, &run, &summary, &staging) {
+        staging.abandon();
+        return Err(e.into());
+    }
+    if !args.no_report
+        && let Err(e) = dacr::sim::report::write(&model, &run, &summary, &staging)
+    {
         staging.abandon();
         return Err(e.into());
     }

@@ -67,8 +67,9 @@ fn check_replaceable(target: &Path) -> Result<(), OutputError> {
 /// Whether a file name is one dacr writes into an output folder (so a folder of only
 /// these, written before outputs were marked, is an earlier output too).
 fn is_output_file(name: &str) -> bool {
-    const NAMES: [&str; 19] = [
+    const NAMES: [&str; 20] = [
         "summary.json",
+        "report.html",
         "timing.json",
         "timeseries.csv",
         "events.csv",

@@ -17,6 +17,7 @@
 //! - [`run`]: `Model` ⇒ `Run`, the loop
 //! - [`summary`]: `Run` ⇒ `Summary`, the figures a run is judged by
 //! - [`outputs`]: (`Run`, `Summary`) ⇒ time series, events, summary.json and figures
+//! - [`report`]: (`Run`, `Summary`) ⇒ report.html: checks, figures, episodes and the 3-D replay
 
 pub mod model;
 pub mod trajectory;
@@ -27,5 +28,6 @@ pub mod monitor;
 pub mod run;
 pub mod summary;
 pub mod outputs;
+pub mod report;
 
 pub use run::{Outcome, Run, Sample, run};

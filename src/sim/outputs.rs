@@ -10,10 +10,11 @@ use crate::sim::Run;
 use crate::sim::model::Model;
 use crate::sim::summary::{CONVERGENCE_THRESHOLD_M, Summary};
 
-/// Bytes a run's outputs take, roughly, for the disk check before it starts.
+/// Bytes a run's outputs take, roughly, for the disk check before it starts (its
+/// report.html included).
 pub fn expected_size(model: &Model) -> usize {
     let columns = 3 * model.robot.ndofs() + 24;
-    model.control_steps * columns * 24 + 600_000
+    model.control_steps * columns * 24 + 600_000 + crate::sim::report::expected_size(model)
 }
 
 /// The time series, one row a control step.

@@ -1,0 +1,1118 @@
+//! (`Model`, `Run`, `Summary`) ⇒ `report.html`: one self-contained page per run.
+//!
+//! The page holds the outcome, the checks the run is judged by (pass or fail), its key
+//! figures beside the paper's, the 3-D replay, the monitor's episodes and the run's SVG
+//! figures inline. It opens from `file://` with no network: the replay is
+//! `viewer/dist/replay.min.js` (three.js, its MIT licence in the bundle's header)
+//! compiled into the binary and pasted into the page, with the run's data as the JSON
+//! document of `viewer/FORMAT.md` (format 1) beside it.
+//!
+//! The replay data: every link's collision shapes from the URDF (the drums marked),
+//! posed at every control step by the forward kinematics of the measured joints; the
+//! laneway and the face; the planned head paths of the whole plan and the measured ones;
+//! the closest arm–arm and arm–wall pairs at every step; the episodes. Positions and
+//! distances are rounded to 0.1 mm, quaternions to 1e-5, as FORMAT.md says; times are
+//! the samples' own. A run of more than [`MAX_REPLAY_STEPS`] control steps is shown at
+//! every n-th step, so that the page stays a size a browser opens.
+//!
+//! Nothing here can fail but the writing: a figure that cannot be drawn is named in the
+//! page in its place.
+
+use std::fmt::Write as _;
+
+use serde::Serialize;
+
+use crate::io::html::{self, Cell};
+use crate::io::output::{OutputError, Staging};
+use crate::robot::kinematics::{head_poses, link_poses};
+use crate::robot::{Arm, Geometry, Pose};
+use crate::scenario::SectionShape;
+use crate::sim::Run;
+use crate::sim::laneway;
+use crate::sim::model::Model;
+use crate::sim::monitor::Between;
+use crate::sim::summary::Summary;
+
+/// The replay viewer (three.js 0.187.0 and dacr's replay, minified; MIT), pasted into
+/// every report as it is. `viewer/build.sh` refuses a bundle holding `</script`,
+/// `<script` or `<!--`, so it needs no escaping.
+pub const REPLAY_JS: &str = include_str!("../../viewer/dist/replay.min.js");
+
+/// The file name of the report in an output folder.
+pub const FILE_NAME: &str = "report.html";
+
+/// Most control steps the replay holds; a longer run is shown at every n-th step (the
+/// smallest n that keeps it within this), about 10 MB of data for the DACR.
+pub const MAX_REPLAY_STEPS: usize = 20_000;
+
+/// Control steps within which |e_p| must have converged (the paper's "within 50 to 100").
+pub const CONVERGENCE_WITHIN_STEPS: f64 = 100.0;
+
+/// Most episodes listed in the page's table (all of them are in events.csv and in the replay).
+pub const MAX_EPISODE_ROWS: usize = 500;
+
+/// The replay document of `viewer/FORMAT.md`, format 1.
+#[derive(Clone, Debug, Serialize)]
+pub struct Replay {
+    pub format: u32,
+    pub title: String,
+    /// The shown control steps' times, s.
+    pub times: Vec<f64>,
+    pub links: Vec<ReplayLink>,
+    /// Per shown step, `[x, y, z, qx, qy, qz, qw]` of every link in `links` order.
+    pub poses: Vec<Vec<f64>>,
+    pub laneway: Option<ReplayLaneway>,
+    pub face: Option<ReplayFace>,
+    pub paths: Paths,
+    pub closest: ClosestPairs,
+    /// Link names in `links` order, then the laneway's surfaces as the monitor names them.
+    pub names: Vec<String>,
+    pub episodes: Vec<Episode>,
+}
+
+/// One link and its collision shapes.
+#[derive(Clone, Debug, Serialize)]
+pub struct ReplayLink {
+    pub name: String,
+    /// `left`, `right` or `platform`.
+    pub group: &'static str,
+    pub shapes: Vec<ReplayShape>,
+}
+
+/// A box (full edge lengths) or a cylinder along its origin's z, in the link frame.
+#[derive(Clone, Debug, Serialize)]
+#[serde(tag = "kind", rename_all = "lowercase")]
+pub enum ReplayShape {
+    Box {
+        size: [f64; 3],
+        origin: [f64; 7],
+        #[serde(skip_serializing_if = "std::ops::Not::not")]
+        drum: bool,
+    },
+    Cylinder {
+        radius: f64,
+        length: f64,
+        origin: [f64; 7],
+        #[serde(skip_serializing_if = "std::ops::Not::not")]
+        drum: bool,
+    },
+}
+
+/// The laneway's section (the scenario's `LanewaySpec`) and the stretch of it drawn.
+#[derive(Clone, Debug, Serialize)]
+pub struct ReplayLaneway {
+    /// `rectangular` or `arched`.
+    pub shape: &'static str,
+    pub center_y: f64,
+    pub width: f64,
+    pub wall_height: f64,
+    pub arch_rise: f64,
+    pub floor: f64,
+    pub x_range: [f64; 2],
+}
+
+/// The rock face: the plane x = `x`, and (once the rock model cuts it) the cut surface
+/// as a grid of depths with the frames that deepen it.
+#[derive(Clone, Debug, Serialize)]
+pub struct ReplayFace {
+    pub x: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub grid: Option<FaceGrid>,
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub frames: Vec<FaceFrame>,
+}
+
+/// The face's cells: cell (iy, iz) has index iy + ny·iz, its lower corner at
+/// (y0 + iy·cell, z0 + iz·cell), m.
+#[derive(Clone, Debug, Serialize)]
+pub struct FaceGrid {
+    pub y0: f64,
+    pub z0: f64,
+    pub cell: f64,
+    pub ny: usize,
+    pub nz: usize,
+}
+
+/// The cells that changed by time `t` and their new depths beyond the face, mm.
+#[derive(Clone, Debug, Serialize)]
+pub struct FaceFrame {
+    pub t: f64,
+    pub cells: Vec<usize>,
+    pub depth: Vec<i64>,
+}
+
+/// Head centres, flat `x, y, z` per step.
+#[derive(Clone, Debug, Serialize)]
+pub struct Paths {
+    pub planned: ArmPaths,
+    pub measured: ArmPaths,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct ArmPaths {
+    pub left: Vec<f64>,
+    pub right: Vec<f64>,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct ClosestPairs {
+    pub arm_arm: Closest,
+    /// Without a laneway: none.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub arm_wall: Option<Closest>,
+}
+
+/// Per shown step: the closest points (6 numbers), the signed distance and the pair
+/// (indices into `names`); `null` where the monitor computed no exact distance.
+#[derive(Clone, Debug, Serialize)]
+pub struct Closest {
+    pub points: Vec<f64>,
+    pub distance: Vec<Option<f64>>,
+    pub pair: Vec<Option<[usize; 2]>>,
+}
+
+/// One of the monitor's episodes.
+#[derive(Clone, Debug, Serialize)]
+pub struct Episode {
+    pub kind: &'static str,
+    pub between: &'static str,
+    pub a: String,
+    pub b: String,
+    pub start: f64,
+    pub end: f64,
+    pub min_distance: f64,
+}
+
+/// A length rounded to 0.1 mm (and −0 written as 0).
+fn mm10(v: f64) -> f64 {
+    ((v * 1e4).round() / 1e4) + 0.0
+}
+
+/// A quaternion component rounded to 1e-5.
+fn q5(v: f64) -> f64 {
+    ((v * 1e5).round() / 1e5) + 0.0
+}
+
+/// `[x, y, z, qx, qy, qz, qw]` of a pose, rounded, with qw ≥ 0.
+fn pose7(pose: &Pose) -> [f64; 7] {
+    let t = pose.translation.vector;
+    let q = rapier3d::na::UnitQuaternion::from_rotation_matrix(&pose.rotation);
+    let s = if q.w < 0.0 { -1.0 } else { 1.0 };
+    [mm10(t.x), mm10(t.y), mm10(t.z), q5(s * q.i), q5(s * q.j), q5(s * q.k), q5(s * q.w)]
+}
+
+/// Every n-th control step shown, for `steps` control steps.
+pub fn stride(steps: usize) -> usize {
+    steps.div_ceil(MAX_REPLAY_STEPS).max(1)
+}
+
+/// A shape as the viewer draws it: boxes and cylinders as they are; a capsule as the
+/// cylinder that holds it and a sphere as a cylinder as long as it is wide (the format
+/// has no round ends).
+fn shape(geometry: &Geometry, origin: [f64; 7], drum: bool) -> ReplayShape {
+    match *geometry {
+        Geometry::Box { size } => ReplayShape::Box { size: [size.x, size.y, size.z].map(mm10), origin, drum },
+        Geometry::Cylinder { radius, length } => {
+            ReplayShape::Cylinder { radius: mm10(radius), length: mm10(length), origin, drum }
+        }
+        Geometry::Capsule { radius, length } => {
+            ReplayShape::Cylinder { radius: mm10(radius), length: mm10(length + 2.0 * radius), origin, drum }
+        }
+        Geometry::Sphere { radius } => {
+            ReplayShape::Cylinder { radius: mm10(radius), length: mm10(2.0 * radius), origin, drum }
+        }
+    }
+}
+
+/// The radius of a sphere about the shape's centre that holds it, m.
+fn reach(geometry: &Geometry) -> f64 {
+    match *geometry {
+        Geometry::Box { size } => 0.5 * size.norm(),
+        Geometry::Cylinder { radius, length } => radius.hypot(0.5 * length),
+        Geometry::Capsule { radius, length } => radius + 0.5 * length,
+        Geometry::Sphere { radius } => radius,
+    }
+}
+
+/// The rock face of the replay. Today the plane of the scenario's `laneway.face`; the
+/// rock model adds the cut surface here, as `grid` and `frames`.
+fn face(model: &Model, _run: &Run) -> Option<ReplayFace> {
+    let x = model.laneway.as_ref()?.face?;
+    Some(ReplayFace { x, grid: None, frames: Vec::new() })
+}
+
+/// The replay document of a run.
+pub fn replay(model: &Model, run: &Run) -> Replay {
+    let robot = &model.robot;
+    let every = stride(model.control_steps.max(run.samples.len()));
+    let shown: Vec<&crate::sim::Sample> = run.samples.iter().step_by(every).collect();
+
+    // the links and their shapes, the drums marked
+    let links: Vec<ReplayLink> = robot
+        .links
+        .iter()
+        .enumerate()
+        .map(|(l, link)| {
+            let drum = Arm::BOTH.into_iter().find(|a| robot.tips[a.index()] == l).and_then(|a| robot.drums[a.index()]);
+            ReplayLink {
+                name: link.name.clone(),
+                group: link.arm.map_or("platform", Arm::name),
+                shapes: link
+                    .collisions
+                    .iter()
+                    .enumerate()
+                    .map(|(k, c)| shape(&c.geometry, pose7(&c.origin), drum == Some(k)))
+                    .collect(),
+            }
+        })
+        .collect();
+
+    // every link posed by the forward kinematics of the measured joints
+    let world: Vec<Vec<Pose>> = shown.iter().map(|s| link_poses(robot, &s.q)).collect();
+    let poses: Vec<Vec<f64>> = world.iter().map(|p| p.iter().flat_map(pose7).collect()).collect();
+
+    // the laneway, drawn over the stretch the machine occupies, and its surfaces' names
+    let mut names: Vec<String> = robot.links.iter().map(|l| l.name.clone()).collect();
+    let surfaces = model.laneway.as_ref().map(laneway::surfaces).unwrap_or_default();
+    names.extend(surfaces.iter().map(|s| s.name.to_string()));
+    let laneway = model.laneway.as_ref().map(|spec| {
+        let at_start = [link_poses(robot, &model.initial)];
+        let all = if world.is_empty() { &at_start[..] } else { &world[..] };
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for poses in all {
+            for (link, pose) in robot.links.iter().zip(poses) {
+                for c in &link.collisions {
+                    let x = (pose * c.origin).translation.vector.x;
+                    let r = reach(&c.geometry);
+                    (lo, hi) = (lo.min(x - r), hi.max(x + r));
+                }
+            }
+        }
+        if !lo.is_finite() {
+            (lo, hi) = (-1.0, 1.0);
+        }
+        if let Some(face) = spec.face {
+            hi = hi.max(face);
+        }
+        ReplayLaneway {
+            shape: match spec.shape {
+                SectionShape::Rectangular => "rectangular",
+                SectionShape::Arched => "arched",
+            },
+            center_y: spec.center_y,
+            width: spec.width,
+            wall_height: spec.wall_height,
+            arch_rise: spec.arch_rise,
+            floor: spec.floor,
+            x_range: [mm10(lo - 1.0), mm10(hi + 1.0)],
+        }
+    });
+
+    // the head paths: the whole plan, and what was measured
+    let flat = |points: &mut Vec<f64>, p: &[f64; 3]| points.extend(p.iter().map(|&v| mm10(v)));
+    let mut planned = ArmPaths { left: Vec::new(), right: Vec::new() };
+    for k in (0..model.control_steps.max(run.samples.len())).step_by(every) {
+        let heads = match run.samples.get(k) {
+            Some(s) => s.heads_desired,
+            None => head_poses(robot, &model.reference.at(k as f64 * model.control_period).q).map(|p| {
+                let v = p.translation.vector;
+                [v.x, v.y, v.z]
+            }),
+        };
+        flat(&mut planned.left, &heads[0]);
+        flat(&mut planned.right, &heads[1]);
+    }
+    let mut measured = ArmPaths { left: Vec::new(), right: Vec::new() };
+    for s in &shown {
+        flat(&mut measured.left, &s.heads[0]);
+        flat(&mut measured.right, &s.heads[1]);
+    }
+
+    // the closest pair of each kind at each shown step
+    let closest = |between: Between| {
+        let mut out = Closest { points: Vec::new(), distance: Vec::new(), pair: Vec::new() };
+        for s in &shown {
+            let at = run.monitor.series.get(s.step).and_then(|c| c.closest[between as usize].as_ref());
+            let other = at.and_then(|c| match between {
+                Between::ArmWall => surfaces.iter().position(|s| s.name == c.other).map(|i| robot.links.len() + i),
+                _ => robot.link_index(&c.other),
+            });
+            match (at, other) {
+                (Some(c), Some(other)) => {
+                    out.points.extend(c.point.iter().chain(&c.other_point).map(|&v| mm10(v)));
+                    out.distance.push(Some(mm10(c.distance)));
+                    out.pair.push(Some([c.link, other]));
+                }
+                _ => {
+                    out.points.extend([f64::NAN; 6]);
+                    out.distance.push(None);
+                    out.pair.push(None);
+                }
+            }
+        }
+        out
+    };
+    let closest = ClosestPairs {
+        arm_arm: closest(Between::ArmArm),
+        arm_wall: model.laneway.is_some().then(|| closest(Between::ArmWall)),
+    };
+
+    let episodes = run
+        .monitor
+        .events
+        .iter()
+        .map(|e| Episode {
+            kind: e.kind.name(),
+            between: e.between.name(),
+            a: e.link.clone(),
+            b: e.other.clone(),
+            start: e.start,
+            end: e.end,
+            min_distance: mm10(e.distance),
+        })
+        .collect();
+
+    Replay {
+        format: 1,
+        title: model.name.clone(),
+        times: shown.iter().map(|s| s.t).collect(),
+        links,
+        poses,
+        laneway,
+        face: face(model, run),
+        paths: Paths { planned, measured },
+        closest,
+        names,
+        episodes,
+    }
+}
+
+/// How a check judges its value.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Rule {
+    /// The value must be at least the limit.
+    AtLeast(Limit),
+    /// The value must be at most the limit.
+    AtMost(Limit),
+    /// A count that must be zero.
+    Zero,
+    /// A string that must be this.
+    Is(&'static str),
+}
+
+/// A limit: a number, or another key of summary.json.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Limit {
+    Value(f64),
+    Key(&'static str),
+}
+
+/// One row of the pass/fail table: a key of summary.json (a JSON pointer) and its rule.
+/// The row is shown only when the summary has the key (and the limit's key), so a figure
+/// a later model adds to the summary gets its row by one line here.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Check {
+    pub name: &'static str,
+    pub key: &'static str,
+    pub rule: Rule,
+    pub unit: &'static str,
+    /// What a `null` value means: `Some(text)` fails, saying `text` ("never"); `None`
+    /// means not measured, neither pass nor fail.
+    pub null_fails: Option<&'static str>,
+}
+
+/// The checks a run is judged by, in the order shown.
+pub const CHECKS: &[Check] = &[
+    Check { name: "run completed", key: "/status", rule: Rule::Is("completed"), unit: "", null_fails: None },
+    Check {
+        name: "arm–arm clearance",
+        key: "/min_arm_arm_distance_m",
+        rule: Rule::AtLeast(Limit::Key("/clearance_arm_arm_m")),
+        unit: "m",
+        null_fails: None,
+    },
+    Check {
+        name: "arm–platform clearance",
+        key: "/min_arm_platform_distance_m",
+        rule: Rule::AtLeast(Limit::Key("/clearance_arm_arm_m")),
+        unit: "m",
+        null_fails: None,
+    },
+    Check {
+        name: "arm–wall clearance",
+        key: "/min_arm_wall_distance_m",
+        rule: Rule::AtLeast(Limit::Key("/clearance_arm_wall_m")),
+        unit: "m",
+        null_fails: None,
+    },
+    Check { name: "collisions", key: "/collision_count", rule: Rule::Zero, unit: "", null_fails: None },
+    Check {
+        name: "tracking: |e_p| converged within 100 control steps",
+        key: "/convergence_step",
+        rule: Rule::AtMost(Limit::Value(CONVERGENCE_WITHIN_STEPS)),
+        unit: "steps",
+        null_fails: Some("never"),
+    },
+    Check {
+        name: "tracking: max |e_p| after step 100",
+        key: "/max_relative_error_after_step_100_m",
+        rule: Rule::AtMost(Limit::Key("/convergence_threshold_m")),
+        unit: "m",
+        null_fails: None,
+    },
+    // the rock model's underbreak and the drums' overloads, once summary.json has them
+    Check {
+        name: "underbreak",
+        key: "/max_underbreak_m",
+        rule: Rule::AtMost(Limit::Key("/underbreak_tolerance_m")),
+        unit: "m",
+        null_fails: None,
+    },
+    Check { name: "drum overloads", key: "/overload_count", rule: Rule::Zero, unit: "", null_fails: None },
+];
+
+/// A check applied to a summary.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Verdict {
+    pub name: &'static str,
+    /// The value as shown.
+    pub value: String,
+    /// The rule as shown (`≥ 0.2 m`).
+    pub limit: String,
+    /// `None`: not measured.
+    pub pass: Option<bool>,
+}
+
+fn number_text(v: f64, unit: &str) -> String {
+    let text = if v.fract() == 0.0 && v.abs() < 1e15 { format!("{v}") } else { format!("{v:.4}") };
+    if unit.is_empty() { text } else { format!("{text} {unit}") }
+}
+
+/// The checks whose keys the summary has, judged.
+pub fn checks(summary: &serde_json::Value) -> Vec<Verdict> {
+    let mut out = Vec::new();
+    for check in CHECKS {
+        let Some(value) = summary.pointer(check.key) else { continue };
+        let limit = |l: &Limit| match *l {
+            Limit::Value(v) => Some(v),
+            Limit::Key(k) => summary.pointer(k).and_then(|v| v.as_f64()),
+        };
+        let (shown_limit, bound) = match &check.rule {
+            Rule::AtLeast(l) => match limit(l) {
+                Some(b) => (format!("≥ {}", number_text(b, check.unit)), Some(b)),
+                None => continue,
+            },
+            Rule::AtMost(l) => match limit(l) {
+                Some(b) => (format!("≤ {}", number_text(b, check.unit)), Some(b)),
+                None => continue,
+            },
+            Rule::Zero => ("0".to_string(), Some(0.0)),
+            Rule::Is(s) => (s.to_string(), None),
+        };
+        let (text, pass) = match (value, &check.rule) {
+            (serde_json::Value::Null, _) => match check.null_fails {
+                Some(never) => (never.to_string(), Some(false)),
+                None => ("—".to_string(), None),
+            },
+            (serde_json::Value::String(s), Rule::Is(want)) => (s.clone(), Some(s == want)),
+            (v, rule) => match (v.as_f64(), bound) {
+                (Some(x), Some(b)) => {
+                    let pass = match rule {
+                        Rule::AtLeast(_) => x >= b,
+                        Rule::AtMost(_) => x <= b,
+                        _ => x == 0.0,
+                    };
+                    (number_text(x, check.unit), Some(pass))
+                }
+                _ => (v.to_string(), Some(false)),
+            },
+        };
+        out.push(Verdict { name: check.name, value: text, limit: shown_limit, pass });
+    }
+    out
+}
+
+/// The outcome in one line, as `dacr scenario` says it.
+pub fn outcome_line(summary: &Summary) -> String {
+    let clearances = match &summary.first_collision {
+        Some(c) => {
+            format!("{} collision(s), first at {:.2} s: {} / {}", summary.collision_count, c.time_s, c.link, c.other)
+        }
+        None => format!(
+            "no collision, {} proximity event(s), min arm–arm {}",
+            summary.proximity_count,
+            summary.min_arm_arm_distance_m.map_or("—".into(), |d| format!("{d:.3} m"))
+        ),
+    };
+    match &summary.failure {
+        None => {
+            let converged = match summary.convergence_step {
+                Some(k) => format!("converged at step {k}"),
+                None => "did not converge".to_string(),
+            };
+            let tail = summary
+                .max_relative_error_after_step_100_m
+                .map(|e| format!(", max |e_p| after step 100 {e:.4} m"))
+                .unwrap_or_default();
+            format!(
+                "completed {} control steps ({:.1} s simulated, {} physics steps); {converged}{tail}; {clearances}",
+                summary.control_steps, summary.sim_time_s, summary.physics_steps
+            )
+        }
+        Some(f) => format!(
+            "FAILED at control step {} (t = {:.2} s): {}; the {} control steps before it are shown; {clearances}",
+            f.step, f.t, f.cause, summary.control_steps
+        ),
+    }
+}
+
+/// A number to four significant digits, trailing zeros trimmed (0.01837, 0.0005384, 47).
+fn significant(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return format!("{x}");
+    }
+    let digits = (3 - x.abs().log10().floor() as i32).clamp(0, 12) as usize;
+    let text = format!("{x:.digits$}");
+    if text.contains('.') { text.trim_end_matches('0').trim_end_matches('.').to_string() } else { text }
+}
+
+fn value_text(v: Option<&serde_json::Value>) -> String {
+    match v {
+        None | Some(serde_json::Value::Null) => "—".into(),
+        Some(serde_json::Value::String(s)) => s.clone(),
+        Some(v) => match v.as_f64() {
+            Some(x) => significant(x),
+            None => v.to_string(),
+        },
+    }
+}
+
+/// The run's figures beside the paper's (summary.json's `paper` block), the joints in
+/// `order` first.
+fn paper_rows(summary: &serde_json::Value, order: &[String]) -> Vec<Vec<Cell>> {
+    let ours = |key: &str| summary.pointer(key);
+    let paper = |key: &str| summary.pointer(&format!("/paper{key}"));
+    let convergence = match ours("/convergence_step") {
+        Some(serde_json::Value::Null) => "never".to_string(),
+        v => value_text(v),
+    };
+    let mut rows = vec![
+        (
+            "convergence, control step (|e_p| < 0.02 m from then on)".to_string(),
+            convergence,
+            value_text(paper("/convergence_steps")),
+        ),
+        (
+            "max |e_p| after convergence, m".to_string(),
+            value_text(ours("/max_relative_error_after_convergence_m")),
+            value_text(paper("/relative_error_after_convergence_m")),
+        ),
+    ];
+    if let Some(table) = summary.pointer("/paper/joint_rmse").and_then(|v| v.as_object()) {
+        let mut joints: Vec<(&String, &serde_json::Value)> = table.iter().collect();
+        joints.sort_by_key(|(joint, _)| order.iter().position(|o| o == *joint).unwrap_or(usize::MAX));
+        for (joint, value) in joints {
+            let mine = value_text(ours(&format!("/joint_rmse/{joint}")));
+            rows.push((format!("joint RMSE {joint} after step 100, rad or m"), mine, value_text(Some(value))));
+        }
+    }
+    rows.push(("tracking time, s".to_string(), value_text(ours("/sim_time_s")), value_text(paper("/tracking_time_s"))));
+    rows.into_iter().map(|(n, a, b)| vec![Cell::text(n), Cell::number(a), Cell::number(b)]).collect()
+}
+
+/// The page of a run: outcome, checks, the 3-D replay, the paper's figures beside the
+/// run's, the episodes and the SVG figures.
+pub fn html(model: &Model, run: &Run, summary: &Summary) -> String {
+    let json = serde_json::to_value(summary).unwrap_or(serde_json::Value::Null);
+    let verdicts = checks(&json);
+    let failing: Vec<&str> = verdicts.iter().filter(|v| v.pass == Some(false)).map(|v| v.name).collect();
+    let judged = verdicts.iter().filter(|v| v.pass.is_some()).count();
+    let mut body = String::new();
+
+    // the outcome and the verdict
+    let _ = writeln!(body, "<h1>dacr report: {}</h1>", html::escape(&model.name));
+    let _ = writeln!(body, "<p class=\"outcome\">{}</p>", html::escape(&outcome_line(summary)));
+    let verdict = if failing.is_empty() {
+        format!("<p class=\"pass\">All {judged} checks pass.</p>")
+    } else {
+        format!(
+            "<p class=\"fail\">{} of {judged} checks fail: {}.</p>",
+            failing.len(),
+            html::escape(&failing.join(", "))
+        )
+    };
+    body.push_str(&verdict);
+    body.push('\n');
+
+    // the replay: container, data, viewer, start (viewer/FORMAT.md, "Embedding")
+    let data = replay(model, run);
+    let every = stride(model.control_steps.max(run.samples.len()));
+    if every > 1 {
+        let _ = writeln!(body, "<p class=\"note\">The replay shows every {every}th control step.</p>");
+    }
+    let text = serde_json::to_string(&data).unwrap_or_else(|_| "{\"format\":1}".to_string());
+    body.push_str("<div id=\"dacr-replay-view\"></div>\n");
+    let _ =
+        writeln!(body, "<script type=\"application/json\" id=\"dacr-replay\">{}</script>", html::script_json(&text));
+    let _ = writeln!(body, "<script>{REPLAY_JS}</script>");
+    body.push_str("<script>DacrReplay.boot();</script>\n");
+
+    // checks, and the paper's figures
+    body.push_str("<h2>Checks</h2>\n");
+    let rows: Vec<Vec<Cell>> = verdicts
+        .iter()
+        .map(|v| {
+            let result = match v.pass {
+                Some(true) => Cell::class("pass", "pass"),
+                Some(false) => Cell::class("FAIL", "fail"),
+                None => Cell::class("not measured", "na"),
+            };
+            vec![Cell::text(v.name), Cell::number(&v.value), Cell::number(&v.limit), result]
+        })
+        .collect();
+    body.push_str(&html::table(&["check", "this run", "required", "result"], &rows));
+    body.push_str("<h2>Against the paper</h2>\n");
+    let labels: Vec<String> = crate::sim::summary::joint_labels(model).into_iter().map(|(_, l)| l).collect();
+    body.push_str(&html::table(&["figure", "this run", "paper"], &paper_rows(&json, &labels)));
+    let _ =
+        writeln!(body, "<p class=\"note\">The paper: {}.</p>", html::escape(&value_text(json.pointer("/paper/note"))));
+
+    // the episodes
+    let events = &run.monitor.events;
+    let _ = writeln!(body, "<h2>Episodes ({})</h2>", events.len());
+    if events.is_empty() {
+        body.push_str("<p>The monitor found no episode.</p>\n");
+    } else {
+        let rows: Vec<Vec<Cell>> = events
+            .iter()
+            .take(MAX_EPISODE_ROWS)
+            .map(|e| {
+                vec![
+                    Cell::number(format!("{:.2}", e.start)),
+                    Cell::number(format!("{:.2}", e.end)),
+                    Cell { text: e.kind.name().to_string(), class: (e.kind.name() == "collision").then_some("fail") },
+                    Cell::text(e.between.name()),
+                    Cell::text(&e.link),
+                    Cell::text(&e.other),
+                    Cell::number(format!("{:.4}", e.distance)),
+                    Cell::number(format!("{:.2}", e.at)),
+                ]
+            })
+            .collect();
+        body.push_str(&html::table(
+            &["start, s", "end, s", "kind", "between", "link", "other", "min distance, m", "at, s"],
+            &rows,
+        ));
+        if events.len() > MAX_EPISODE_ROWS {
+            let _ = writeln!(
+                body,
+                "<p class=\"note\">The first {MAX_EPISODE_ROWS} of {}; events.csv has them all.</p>",
+                events.len()
+            );
+        }
+    }
+
+    // the figures
+    body.push_str("<h2>Figures</h2>\n");
+    match crate::sim::outputs::figures(model, run) {
+        Ok(figures) => {
+            for (name, svg) in &figures {
+                body.push_str(&html::figure(name, svg));
+            }
+        }
+        Err(e) => {
+            let _ = writeln!(
+                body,
+                "<p class=\"fail\">The figures could not be drawn: {}</p>",
+                html::escape(&e.to_string())
+            );
+        }
+    }
+    let _ = writeln!(
+        body,
+        "<p class=\"note\">dacr {}, scenario {}, robot {} ({}).</p>",
+        env!("CARGO_PKG_VERSION"),
+        html::escape(&model.file.display().to_string()),
+        html::escape(&model.robot.name),
+        html::escape(&model.robot.file.display().to_string())
+    );
+    html::page(&format!("dacr report: {}", model.name), &body)
+}
+
+/// Bytes a report takes, roughly, for the disk check before a run.
+pub fn expected_size(model: &Model) -> usize {
+    let steps = model.control_steps.min(MAX_REPLAY_STEPS);
+    REPLAY_JS.len() + steps * (model.robot.links.len() * 70 + 200) + 700_000
+}
+
+/// Writes `report.html` into `staging`.
+pub fn write(model: &Model, run: &Run, summary: &Summary, staging: &Staging) -> Result<(), OutputError> {
+    staging.write(FILE_NAME, html(model, run, summary).as_bytes())
+}
+
+#[cfg(test)]
+mod tests {
+    use std::path::Path;
+
+    use super::*;
+    use crate::scenario::Scenario;
+    use crate::sim::Outcome;
+    use crate::sim::monitor::EventKind;
+    use serde_json::{Value, json};
+
+    fn model(scenario: &str, set: &[&str]) -> Model {
+        let set: Vec<String> = set.iter().map(|s| s.to_string()).collect();
+        let file = Scenario::load(&Path::new("scenarios").join(scenario), &set).unwrap();
+        Model::build(&file).unwrap()
+    }
+
+    fn simulate(model: &Model) -> (Run, Summary) {
+        let run = crate::sim::run(model, &mut |_| {});
+        let summary = Summary::of(model, &run);
+        (run, summary)
+    }
+
+    /// The replay document as the page holds it, parsed back out of the HTML.
+    fn embedded(page: &str) -> Value {
+        let open = "<script type=\"application/json\" id=\"dacr-replay\">";
+        let start = page.find(open).expect("the data element") + open.len();
+        let end = start + page[start..].find("</script>").expect("its end");
+        serde_json::from_str(&page[start..end]).expect("the data is JSON")
+    }
+
+    fn numbers(v: &Value) -> Vec<f64> {
+        v.as_array().unwrap().iter().map(|x| x.as_f64().unwrap_or(f64::NAN)).collect()
+    }
+
+    #[test]
+    fn the_replay_poses_every_link_by_the_forward_kinematics_of_the_measured_joints() {
+        let model = model("collision_synchronous_swing.ron", &[]);
+        let (run, summary) = simulate(&model);
+        let data = embedded(&html(&model, &run, &summary));
+        let robot = &model.robot;
+        let n = run.samples.len();
+        assert_eq!(n, 160, "16 s at 10 Hz");
+
+        // one time and one row of 7 numbers a link per control step, the samples' own times
+        let times = numbers(&data["times"]);
+        assert_eq!(times, run.samples.iter().map(|s| s.t).collect::<Vec<_>>());
+        assert_eq!(data["poses"].as_array().unwrap().len(), n);
+
+        // at a spread of steps, each link's pose is the FK of that step's measured q to the
+        // rounding (0.1 mm, 1e-5), and the tip links sit at the measured head centres, which
+        // the run took from the compiled chains, not from link_poses
+        for k in [0, 1, 23, 24, 57, 100, 159] {
+            let row = numbers(&data["poses"][k]);
+            assert_eq!(row.len(), 7 * robot.links.len(), "step {k}");
+            let fk = link_poses(robot, &run.samples[k].q);
+            for (l, pose) in fk.iter().enumerate() {
+                let got = &row[7 * l..7 * l + 7];
+                let name = &robot.links[l].name;
+                let t = pose.translation.vector;
+                for (i, want) in [t.x, t.y, t.z].into_iter().enumerate() {
+                    assert!(
+                        (got[i] - want).abs() <= 0.5e-4 + 1e-12,
+                        "step {k}, {name}: coordinate {i} {} != {want}",
+                        got[i]
+                    );
+                    assert_eq!(got[i], (want * 1e4).round() / 1e4 + 0.0, "step {k}, {name}: rounded to 0.1 mm");
+                }
+                let q = rapier3d::na::UnitQuaternion::from_rotation_matrix(&pose.rotation);
+                let sign = if got[6] * q.w + got[3] * q.i + got[4] * q.j + got[5] * q.k < 0.0 { -1.0 } else { 1.0 };
+                for (i, want) in [q.i, q.j, q.k, q.w].into_iter().enumerate() {
+                    let want = sign * want;
+                    assert!((got[3 + i] - want).abs() <= 0.5e-5 + 1e-12, "step {k}, {name}: quaternion {i}");
+                }
+            }
+            for arm in 0..2 {
+                let tip = robot.tips[arm];
+                let head = run.samples[k].heads[arm];
+                for i in 0..3 {
+                    assert!((row[7 * tip + i] - head[i]).abs() <= 0.5e-4 + 1e-9, "step {k}: head {arm} at {head:?}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_replay_holds_the_urdfs_shapes_the_paths_the_closest_pairs_and_the_episodes() {
+        let model = model("collision_synchronous_swing.ron", &[]);
+        let (run, summary) = simulate(&model);
+        let data = embedded(&html(&model, &run, &summary));
+        let robot = &model.robot;
+        assert_eq!(data["format"], 1);
+        assert_eq!(data["title"], "collision_synchronous_swing");
+
+        // the links: URDF names, arm groups, shapes; the two drums marked and nothing else
+        let links = data["links"].as_array().unwrap();
+        assert_eq!(links.len(), robot.links.len());
+        for (link, urdf) in links.iter().zip(&robot.links) {
+            assert_eq!(link["name"], urdf.name.as_str());
+            assert_eq!(link["shapes"].as_array().unwrap().len(), urdf.collisions.len(), "{}", urdf.name);
+        }
+        let group = |name: &str| links.iter().find(|l| l["name"] == name).unwrap()["group"].clone();
+        assert_eq!(
+            (group("carriage"), group("left_arm"), group("right_cutter")),
+            (json!("platform"), json!("left"), json!("right"))
+        );
+        let drums: Vec<(String, Value)> = links
+            .iter()
+            .flat_map(|l| {
+                l["shapes"]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .map(move |s| (l["name"].as_str().unwrap().to_string(), s.clone()))
+            })
+            .filter(|(_, s)| s["drum"] == true)
+            .collect();
+        assert_eq!(drums.len(), 2, "{drums:?}");
+        for (link, drum) in &drums {
+            assert!(link.ends_with("_cutter"), "{link}");
+            // urdf/dacr.urdf: a cylinder of radius 0.5 m and length 1 m, rpy (0, π/2, 0):
+            // the quaternion (0, sin π/4, 0, cos π/4)
+            assert_eq!(drum["kind"], "cylinder");
+            assert_eq!((drum["radius"].as_f64(), drum["length"].as_f64()), (Some(0.5), Some(1.0)));
+            let h = (0.5f64.sqrt() * 1e5).round() / 1e5;
+            assert_eq!(numbers(&drum["origin"]), vec![0.0, 0.0, 0.0, 0.0, h, 0.0, h]);
+        }
+        assert_eq!(data["laneway"], Value::Null, "the scenario has no laneway");
+        assert_eq!(data["face"], Value::Null);
+
+        // the paths: planned and measured head centres, one point a step
+        for (kind, field) in [("planned", "heads_desired"), ("measured", "heads")] {
+            for (arm, side) in ["left", "right"].into_iter().enumerate() {
+                let path = numbers(&data["paths"][kind][side]);
+                assert_eq!(path.len(), 3 * run.samples.len(), "{kind} {side}");
+                for (k, s) in run.samples.iter().enumerate() {
+                    let want = if field == "heads" { s.heads[arm] } else { s.heads_desired[arm] };
+                    for i in 0..3 {
+                        assert!((path[3 * k + i] - want[i]).abs() <= 0.5e-4 + 1e-12, "{kind} {side} at step {k}");
+                    }
+                }
+            }
+        }
+
+        // the closest arm–arm pair at every step, as the monitor found it
+        let names: Vec<&str> = data["names"].as_array().unwrap().iter().map(|n| n.as_str().unwrap()).collect();
+        assert_eq!(names, robot.links.iter().map(|l| l.name.as_str()).collect::<Vec<_>>(), "links only, no laneway");
+        assert!(data["closest"].get("arm_wall").is_none());
+        let arm_arm = &data["closest"]["arm_arm"];
+        for (k, s) in run.samples.iter().enumerate() {
+            let found = run.monitor.series[k].closest[0].as_ref();
+            assert!((run.monitor.series[k].t - s.t).abs() < 1e-9, "series step {k} at the sample's time");
+            match found {
+                Some(c) => {
+                    assert!((arm_arm["distance"][k].as_f64().unwrap() - c.distance).abs() <= 0.5e-4 + 1e-12);
+                    let pair = &arm_arm["pair"][k];
+                    assert_eq!(names[pair[0].as_u64().unwrap() as usize], robot.links[c.link].name, "step {k}");
+                    assert_eq!(names[pair[1].as_u64().unwrap() as usize], c.other, "step {k}");
+                    let points = numbers(&arm_arm["points"]);
+                    let want: Vec<f64> = c.point.iter().chain(&c.other_point).copied().collect();
+                    for i in 0..6 {
+                        assert!((points[6 * k + i] - want[i]).abs() <= 0.5e-4 + 1e-12, "step {k}");
+                    }
+                }
+                None => assert_eq!(arm_arm["distance"][k], Value::Null, "step {k}"),
+            }
+        }
+        assert!(
+            arm_arm["distance"].as_array().unwrap().iter().any(|d| d.as_f64().is_some_and(|d| d < 0.0)),
+            "the heads interpenetrate at some step"
+        );
+
+        // the episodes are the monitor's events, in order
+        let episodes = data["episodes"].as_array().unwrap();
+        assert_eq!(episodes.len(), run.monitor.events.len());
+        assert_eq!(run.monitor.count(EventKind::Collision), summary.collision_count);
+        for (e, event) in episodes.iter().zip(&run.monitor.events) {
+            assert_eq!(e["kind"], event.kind.name());
+            assert_eq!(e["between"], event.between.name());
+            assert_eq!(
+                (e["a"].as_str().unwrap(), e["b"].as_str().unwrap()),
+                (event.link.as_str(), event.other.as_str())
+            );
+            assert_eq!((e["start"].as_f64().unwrap(), e["end"].as_f64().unwrap()), (event.start, event.end));
+            assert!((e["min_distance"].as_f64().unwrap() - event.distance).abs() <= 0.5e-4 + 1e-12);
+        }
+        let first = episodes.iter().find(|e| e["kind"] == "collision").unwrap();
+        assert_eq!(first["start"].as_f64(), summary.first_collision.as_ref().map(|c| c.time_s));
+    }
+
+    #[test]
+    fn a_laneway_gives_its_section_its_face_and_the_closest_wall_by_name() {
+        let model = model("mode2.ron", &["duration=5.0"]);
+        let (run, summary) = simulate(&model);
+        let data = embedded(&html(&model, &run, &summary));
+        let spec = model.laneway.as_ref().unwrap();
+        let laneway = &data["laneway"];
+        assert_eq!(laneway["shape"], "rectangular");
+        for (key, want) in [
+            ("width", spec.width),
+            ("wall_height", spec.wall_height),
+            ("floor", spec.floor),
+            ("center_y", spec.center_y),
+        ] {
+            assert_eq!(laneway[key].as_f64(), Some(want), "{key}");
+        }
+        assert_eq!(data["face"], json!({"x": 6.0}), "the face is the plane of laneway.face");
+        let x = numbers(&laneway["x_range"]);
+        // the base box reaches 3 m behind its origin (its bounding sphere 3.13 m), and the
+        // section is drawn a metre beyond the machine
+        assert!(x[0] <= -4.0 && x[1] >= 6.0, "x_range {x:?}");
+
+        // names: the links, then floor, left_wall, right_wall, roof, face
+        let names: Vec<&str> = data["names"].as_array().unwrap().iter().map(|n| n.as_str().unwrap()).collect();
+        let links = model.robot.links.len();
+        assert_eq!(&names[links..], ["floor", "left_wall", "right_wall", "roof", "face"]);
+        let arm_wall = &data["closest"]["arm_wall"];
+        let mut seen = 0;
+        for (k, c) in run.monitor.series.iter().take(run.samples.len()).enumerate() {
+            if let Some(c) = &c.closest[Between::ArmWall as usize] {
+                let pair = &arm_wall["pair"][k];
+                let j = pair[1].as_u64().unwrap() as usize;
+                assert!(j >= links, "step {k}: a surface, after the links");
+                assert_eq!(names[j], c.other, "step {k}");
+                seen += 1;
+            }
+        }
+        assert!(seen > 0, "the monitor measured the walls at some step");
+    }
+
+    #[test]
+    fn a_run_that_stopped_early_shows_its_steps_and_the_whole_plan() {
+        let model = model("collision_synchronous_swing.ron", &[]);
+        let (mut run, _) = simulate(&model);
+        let kept = 37;
+        run.samples.truncate(kept);
+        run.outcome = Outcome::Failed { step: kept, t: kept as f64 * 0.1, cause: "diverged".into() };
+        let summary = Summary::of(&model, &run);
+        let page = html(&model, &run, &summary);
+        assert!(page.contains("FAILED at control step 37"), "the outcome says so");
+        assert!(page.contains("<td class=\"fail\">FAIL</td>"), "run completed: FAIL");
+        let data = embedded(&page);
+        assert_eq!(data["times"].as_array().unwrap().len(), kept);
+        assert_eq!(data["poses"].as_array().unwrap().len(), kept);
+        assert_eq!(numbers(&data["paths"]["measured"]["left"]).len(), 3 * kept);
+        let planned = numbers(&data["paths"]["planned"]["right"]);
+        assert_eq!(planned.len(), 3 * model.control_steps, "the plan drawn whole");
+        // a planned point after the stop: the reference's joints at its time, through the FK
+        let k = 120;
+        let q = model.reference.at(k as f64 * model.control_period).q;
+        let want = link_poses(&model.robot, &q)[model.robot.tips[1]].translation.vector;
+        for (i, w) in [want.x, want.y, want.z].into_iter().enumerate() {
+            assert!((planned[3 * k + i] - w).abs() <= 0.5e-4 + 1e-9, "planned step {k}");
+        }
+    }
+
+    #[test]
+    fn the_page_embeds_data_and_viewer_as_the_format_says_and_loads_nothing() {
+        let mut model = model("collision_synchronous_swing.ron", &["duration=1.0"]);
+        model.name = "swing </script><!-- & \"more\"".into();
+        let (run, summary) = simulate(&model);
+        let page = html(&model, &run, &summary);
+
+        // the four pieces, in order, and the policy that lets nothing load
+        let at = |piece: &str| page.find(piece).unwrap_or_else(|| panic!("no {piece}"));
+        let pieces = [
+            "<div id=\"dacr-replay-view\"></div>",
+            "<script type=\"application/json\" id=\"dacr-replay\">",
+            "<script>/*! dacr replay viewer",
+            "<script>DacrReplay.boot();</script>",
+        ];
+        assert!(pieces.windows(2).all(|w| at(w[0]) < at(w[1])), "container, data, viewer, start");
+        assert!(page.contains(&format!(
+            "<meta http-equiv=\"Content-Security-Policy\" content=\"{}\">",
+            html::CONTENT_SECURITY_POLICY
+        )));
+        assert!(page.contains(REPLAY_JS), "the bundle verbatim");
+
+        // the name is text in the HTML and a string in the JSON, never markup
+        assert!(page.contains("<title>dacr report: swing &lt;/script&gt;&lt;!-- &amp; &quot;more&quot;</title>"));
+        let start = at(pieces[1]) + pieces[1].len();
+        let json = &page[start..start + page[start..].find("</script>").unwrap()];
+        assert!(!json.contains('<'), "every < in the data is \\u003c");
+        assert_eq!(embedded(&page)["title"], "swing </script><!-- & \"more\"");
+        // three scripts: the data, the bundle, the start
+        assert_eq!(page.matches("<script").count(), 3);
+    }
+
+    #[test]
+    fn the_viewer_bundle_carries_threes_licence_and_can_be_pasted_into_a_script() {
+        assert!(REPLAY_JS.starts_with("/*! dacr replay viewer"));
+        for line in ["The MIT License", "Copyright © 2010-2026 three.js authors", "THE SOFTWARE IS PROVIDED \"AS IS\""]
+        {
+            assert!(REPLAY_JS[..2000].contains(line), "the header holds `{line}`");
+        }
+        let lower = REPLAY_JS.to_ascii_lowercase();
+        for bad in ["</script", "<script", "<!--"] {
+            assert!(!lower.contains(bad), "the bundle holds {bad}");
+        }
+    }
+
+    #[test]
+    fn checks_judge_the_keys_the_summary_has_and_skip_the_others() {
+        let summary = json!({
+            "status": "completed",
+            "min_arm_arm_distance_m": 0.15,
+            "clearance_arm_arm_m": 0.2,
+            "min_arm_wall_distance_m": null,
+            "clearance_arm_wall_m": 0.1,
+            "collision_count": 0,
+            "convergence_step": null,
+            "convergence_threshold_m": 0.02,
+            "max_relative_error_after_step_100_m": 0.0103,
+        });
+        let verdicts = checks(&summary);
+        let row = |name: &str| verdicts.iter().find(|v| v.name == name).cloned();
+        assert_eq!(row("run completed").unwrap().pass, Some(true));
+        // 0.15 m < 0.2 m
+        let arm_arm = row("arm–arm clearance").unwrap();
+        assert_eq!(
+            (arm_arm.value.as_str(), arm_arm.limit.as_str(), arm_arm.pass),
+            ("0.1500 m", "≥ 0.2000 m", Some(false))
+        );
+        assert_eq!(row("arm–wall clearance").unwrap().pass, None, "no laneway: not measured");
+        assert_eq!(row("collisions").unwrap().pass, Some(true));
+        let converged = row("tracking: |e_p| converged within 100 control steps").unwrap();
+        assert_eq!((converged.value.as_str(), converged.pass), ("never", Some(false)));
+        assert_eq!(row("tracking: max |e_p| after step 100").unwrap().pass, Some(true), "0.0103 ≤ 0.02");
+        assert!(row("arm–platform clearance").is_none(), "no such key, no row");
+        assert!(row("underbreak").is_none() && row("drum overloads").is_none());
+
+        // a later model's figures get their rows once the summary has them
+        let mut later = summary.clone();
+        later["max_underbreak_m"] = json!(0.06);
+        later["underbreak_tolerance_m"] = json!(0.05);
+        later["overload_count"] = json!(0);
+        let verdicts = checks(&later);
+        let underbreak = verdicts.iter().find(|v| v.name == "underbreak").unwrap();
+        assert_eq!((underbreak.value.as_str(), underbreak.pass), ("0.0600 m", Some(false)));
+        assert_eq!(verdicts.iter().find(|v| v.name == "drum overloads").unwrap().pass, Some(true));
+    }
+
+    #[test]
+    fn a_long_run_is_shown_at_every_nth_step_within_the_bound() {
+        assert_eq!(stride(460), 1);
+        assert_eq!(stride(MAX_REPLAY_STEPS), 1);
+        assert_eq!(stride(MAX_REPLAY_STEPS + 1), 2);
+        // the longest run a scenario may ask for: a million steps at every 50th
+        assert_eq!(stride(1_000_000), 50);
+        assert!(1_000_000usize.div_ceil(stride(1_000_000)) <= MAX_REPLAY_STEPS);
+    }
+
+    #[test]
+    fn the_paper_block_is_shown_beside_the_runs_figures_in_the_papers_joint_order() {
+        let model = model("collision_synchronous_swing.ron", &["duration=1.0"]);
+        let (run, summary) = simulate(&model);
+        let page = html(&model, &run, &summary);
+        // Table 3: q2 0.0032 before q3 0.0149 before a3 0.0136; 0.01837 m and 47 s
+        let cell = |text: &str| page.find(&format!("<td class=\"n\">{text}</td>")).unwrap_or_else(|| panic!("{text}"));
+        assert!(cell("0.0032") < cell("0.0149") && cell("0.0149") < cell("0.0136"));
+        cell("0.01837");
+        cell("47");
+        cell("within 50 to 100");
+        assert_eq!(significant(0.000538449), "0.0005384");
+        assert_eq!(significant(16.0), "16");
+    }
+}

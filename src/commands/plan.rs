@@ -41,6 +41,20 @@ pub struct PlanArgs {
     /// The scenario file to write (default: plan_<W>x<H>.ron, the decimal point as p).
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Then run the written scenario, as `dacr scenario` does, and write its outputs and report.html.
+    #[arg(long)]
+    pub check: bool,
+    /// The checked run's output folder (default: the folder named as the scenario file, beside it).
+    #[arg(long, value_name = "DIR", requires = "check")]
+    pub check_out: Option<PathBuf>,
+    /// Write no report.html for the checked run.
+    #[arg(long, requires = "check")]
+    pub no_report: bool,
+}
+
+/// The checked run's folder beside the scenario file: `plans/plan_5p2x4.ron` ⇒ `plans/plan_5p2x4`.
+fn beside(file: &std::path::Path) -> PathBuf {
+    file.with_extension("")
 }
 
 /// "5.2x4" ⇒ (5.2, 4.0).
@@ -122,5 +136,18 @@ pub fn run(args: &PlanArgs) -> Result<ExitCode> {
         plan.max_face_deviation,
         target.display()
     );
+
+    // the checked run: the scenario as written, through the co-simulation and the monitor
+    if args.check {
+        let run = super::scenario::ScenarioArgs {
+            out: Some(args.check_out.clone().unwrap_or_else(|| beside(&target))),
+            file: target,
+            set: Vec::new(),
+            quiet: true,
+            fail_on: Some(super::scenario::FailOn::Collision),
+            no_report: args.no_report,
+        };
+        return super::scenario::run(&run);
+    }
     Ok(ExitCode::SUCCESS)
 }

@@ -1,5 +1,6 @@
-//! report.html: one self-contained page per run, written by `dacr scenario` and by
-//! `dacr plan --check` for the plan's run.
+//! report.html: one self-contained page per run, written by `dacr scenario`, by
+//! `dacr plan --check` for the plan's run, by `dacr sweep --reports` for each run on
+//! request, and for every merged sweep in its `report/` folder.
 
 mod common;
 
@@ -93,5 +94,38 @@ fn the_plans_checked_run_is_written_beside_its_scenario_file_with_its_report() {
     assert!(other.join("summary.json").is_file() && !other.join("report.html").exists());
     let refused = dacr(&["plan", "--section", "5.2x4", "--out", file.to_str().unwrap(), "--no-report"]);
     assert_eq!(refused.status.code(), Some(2), "--no-report without --check is a usage error");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_sweep_writes_one_merged_report_and_per_run_reports_only_when_asked() {
+    let dir = scratch("report-sweep");
+    let sweep = repo_path("tests/fixtures/sweeps/small.ron");
+    ok(&dacr(&["sweep", sweep.to_str().unwrap(), "--out", dir.to_str().unwrap(), "--jobs", "2"]));
+    // small.ron: 2 offsets x 2 zipped swings x 2 random draws
+    let ids: Vec<String> = (0..8).map(|i| format!("{i:04}")).collect();
+    for id in &ids {
+        assert!(dir.join("runs").join(id).join("summary.json").is_file(), "run {id}");
+        assert!(!dir.join("runs").join(id).join("report.html").exists(), "run {id}: no report unless asked");
+    }
+    let merged = std::fs::read_to_string(dir.join("report/report.html")).unwrap();
+    for id in &ids {
+        assert!(merged.contains(&format!("<td>{id}</td>")), "run {id} in the table, unlinked");
+    }
+    assert!(merged.contains("<figcaption>metrics_vs_start_offsets_right.svg</figcaption>"));
+    assert!(!merged.contains("dacr-replay"), "no replay in the sweep's page");
+
+    // asked for: the runs done without a report are run again, and the merge links them
+    let text = ok(&dacr(&["sweep", "run", dir.to_str().unwrap(), "--reports", "--jobs", "2"]));
+    assert!(text.contains("8 runs done, 0 failed, 0 skipped"), "{text}");
+    ok(&dacr(&["sweep", "merge", dir.to_str().unwrap()]));
+    let merged = std::fs::read_to_string(dir.join("report/report.html")).unwrap();
+    for id in &ids {
+        let report = dir.join("runs").join(id).join("report.html");
+        assert_eq!(replay_of(&report)["title"], "collision_synchronous_swing", "run {id}");
+        assert!(merged.contains(&format!("<a href=\"../runs/{id}/report.html\">{id}</a>")), "run {id} linked");
+    }
+    let again = ok(&dacr(&["sweep", "run", dir.to_str().unwrap(), "--reports"]));
+    assert!(again.contains("0 runs done, 0 failed, 8 skipped"), "{again}");
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -23,6 +23,9 @@ pub struct SweepArgs {
     /// Runs at a time (default: all cores).
     #[arg(long)]
     pub jobs: Option<usize>,
+    /// Write each run's report.html too (the merged report/report.html is always written).
+    #[arg(long)]
+    pub reports: bool,
 }
 
 #[derive(clap::Subcommand)]
@@ -42,6 +45,9 @@ pub enum SweepAction {
         /// I/N, or N with I from SLURM_ARRAY_TASK_ID or JOB_COMPLETION_INDEX (default: all runs).
         #[arg(long)]
         shard: Option<String>,
+        /// Write each run's report.html too (runs done without one are run again).
+        #[arg(long)]
+        reports: bool,
     },
     /// Check completeness and write DIR/results.csv and DIR/report/.
     Merge { dir: PathBuf },
@@ -68,10 +74,10 @@ pub fn run(args: &SweepArgs) -> Result<ExitCode> {
             );
             Ok(ExitCode::SUCCESS)
         }
-        Some(SweepAction::Run { dir, jobs, shard }) => {
+        Some(SweepAction::Run { dir, jobs, shard, reports }) => {
             let shard =
                 Shard::from_args(shard.as_deref(), &|name| std::env::var(name).ok()).map_err(anyhow::Error::msg)?;
-            run_shard(dir, shard, *jobs)?;
+            run_shard(dir, shard, *jobs, *reports)?;
             Ok(ExitCode::SUCCESS)
         }
         Some(SweepAction::Merge { dir }) => merge(dir),
@@ -80,13 +86,13 @@ pub fn run(args: &SweepArgs) -> Result<ExitCode> {
             let dir = default_dir(file, &args.out);
             let planned = dacr::sweep::plan::plan(&find(file), &dir)?;
             say!("{}: {} runs planned in {}", planned.info.name, planned.info.runs, dir.display());
-            run_shard(&dir, Shard::ALL, args.jobs)?;
+            run_shard(&dir, Shard::ALL, args.jobs, args.reports)?;
             merge(&dir)
         }
     }
 }
 
-fn run_shard(dir: &Path, shard: Shard, jobs: Option<usize>) -> Result<()> {
+fn run_shard(dir: &Path, shard: Shard, jobs: Option<usize>, reports: bool) -> Result<()> {
     let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     let start = Instant::now();
     let terminal = std::io::stderr().is_terminal();
@@ -100,7 +106,8 @@ fn run_shard(dir: &Path, shard: Shard, jobs: Option<usize>) -> Result<()> {
         bar
     });
     let last_line = Mutex::new(Instant::now());
-    let report = dacr::sweep::run::run_shard(dir, shard, jobs, &|done, failed, skipped, total| {
+    let options = dacr::sweep::run::RunOptions { reports };
+    let report = dacr::sweep::run::run_shard_with(dir, shard, jobs, options, &|done, failed, skipped, total| {
         let finished = done + failed + skipped;
         if let Some(bar) = &bar {
             bar.set_length(total as u64);

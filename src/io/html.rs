@@ -46,22 +46,27 @@ pub fn script_json(json: &str) -> String {
     json.replace('<', "\\u003c")
 }
 
-/// One table cell: text (escaped) with an optional class (`n` for numbers, `pass`, `fail`, `na`).
+/// One table cell: text (escaped) with an optional class (`n` for numbers, `pass`, `fail`,
+/// `na`) and an optional link (a relative path to another local page).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Cell {
     pub text: String,
     pub class: Option<&'static str>,
+    pub href: Option<String>,
 }
 
 impl Cell {
     pub fn text(text: impl Into<String>) -> Cell {
-        Cell { text: text.into(), class: None }
+        Cell { text: text.into(), class: None, href: None }
     }
     pub fn number(text: impl Into<String>) -> Cell {
-        Cell { text: text.into(), class: Some("n") }
+        Cell { text: text.into(), class: Some("n"), href: None }
     }
     pub fn class(text: impl Into<String>, class: &'static str) -> Cell {
-        Cell { text: text.into(), class: Some(class) }
+        Cell { text: text.into(), class: Some(class), href: None }
+    }
+    pub fn link(text: impl Into<String>, href: impl Into<String>) -> Cell {
+        Cell { text: text.into(), class: None, href: Some(href.into()) }
     }
 }
 
@@ -77,12 +82,17 @@ pub fn table(header: &[&str], rows: &[Vec<Cell>]) -> String {
         for cell in row {
             match cell.class {
                 Some(class) => {
-                    let _ = write!(out, "<td class=\"{class}\">{}</td>", escape(&cell.text));
+                    let _ = write!(out, "<td class=\"{class}\">");
                 }
-                None => {
-                    let _ = write!(out, "<td>{}</td>", escape(&cell.text));
-                }
+                None => out.push_str("<td>"),
             }
+            match &cell.href {
+                Some(href) => {
+                    let _ = write!(out, "<a href=\"{}\">{}</a>", escape(href), escape(&cell.text));
+                }
+                None => out.push_str(&escape(&cell.text)),
+            }
+            out.push_str("</td>");
         }
         out.push_str("</tr>\n");
     }
@@ -133,6 +143,8 @@ mod tests {
             html.contains(&format!("http-equiv=\"Content-Security-Policy\" content=\"{CONTENT_SECURITY_POLICY}\""))
         );
         assert!(html.contains("<td class=\"n\">1.5</td><td class=\"fail\">&lt;x&gt;</td>"), "{html}");
+        let linked = table(&["run"], &[vec![Cell::link("0001", "../runs/0001/report.html")]]);
+        assert!(linked.contains("<td><a href=\"../runs/0001/report.html\">0001</a></td>"), "{linked}");
         for external in ["src=", "href=", "@import", "url("] {
             assert!(!html.contains(external), "the page refers to something outside: {external}");
         }

@@ -30,7 +30,7 @@ use crate::scenario::SectionShape;
 use crate::sim::Run;
 use crate::sim::laneway;
 use crate::sim::model::Model;
-use crate::sim::monitor::Between;
+use crate::sim::monitor::{Between, EventKind};
 use crate::sim::summary::Summary;
 
 /// The replay viewer (three.js 0.187.0 and dacr's replay, minified; MIT), pasted into
@@ -690,7 +690,10 @@ pub fn html(model: &Model, run: &Run, summary: &Summary) -> String {
                 vec![
                     Cell::number(format!("{:.2}", e.start)),
                     Cell::number(format!("{:.2}", e.end)),
-                    Cell { text: e.kind.name().to_string(), class: (e.kind.name() == "collision").then_some("fail") },
+                    match e.kind {
+                        EventKind::Collision => Cell::class(e.kind.name(), "fail"),
+                        _ => Cell::text(e.kind.name()),
+                    },
                     Cell::text(e.between.name()),
                     Cell::text(&e.link),
                     Cell::text(&e.other),
@@ -757,7 +760,6 @@ mod tests {
     use super::*;
     use crate::scenario::Scenario;
     use crate::sim::Outcome;
-    use crate::sim::monitor::EventKind;
     use serde_json::{Value, json};
 
     fn model(scenario: &str, set: &[&str]) -> Model {

@@ -1,6 +1,7 @@
 //! Manifest + run folders ⇒ `results.csv` (one row a run, by id) and `report/` (the
 //! metrics against each varied parameter; the collision-free region of a two-parameter
-//! grid), with the missing, failed and corrupt runs listed.
+//! grid; report.html with both and the table of runs), with the missing, failed and
+//! corrupt runs listed.
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -48,11 +49,11 @@ impl Merged {
 }
 
 /// A result: the run's record and its summary, if any, or why it cannot be trusted.
-struct Row<'a> {
-    entry: &'a ManifestEntry,
-    record: Option<RunRecord>,
-    summary: Option<serde_json::Value>,
-    corrupt: Option<String>,
+pub(super) struct Row<'a> {
+    pub(super) entry: &'a ManifestEntry,
+    pub(super) record: Option<RunRecord>,
+    pub(super) summary: Option<serde_json::Value>,
+    pub(super) corrupt: Option<String>,
 }
 
 fn cell(value: &serde_json::Value) -> String {
@@ -149,6 +150,7 @@ pub fn merge(dir: &Path) -> Result<Merged, SweepError> {
 
 fn write_report(dir: &Path, plan: &PlanInfo, rows: &[Row]) -> Result<(), SweepError> {
     let staging = crate::io::output::Staging::prepare(&dir.join("report"), 1 << 20)?;
+    let mut figures = Vec::new();
     let numeric = |row: &Row, p: &str| row.entry.parameters.get(p).and_then(|v| v.as_f64());
     let value = |row: &Row, key: &str| row.summary.as_ref().and_then(|s| metric(s, key).as_f64());
     let shown = [
@@ -177,7 +179,9 @@ fn write_report(dir: &Path, plan: &PlanInfo, rows: &[Row]) -> Result<(), SweepEr
             })
             .collect();
         let name = format!("metrics_vs_{}.svg", p.replace(['.', '/', '[', ']'], "_"));
-        staging.write(&name, panels_svg(&format!("Metrics against {p}"), &panels, 2)?.as_bytes())?;
+        let svg = panels_svg(&format!("Metrics against {p}"), &panels, 2)?;
+        staging.write(&name, svg.as_bytes())?;
+        figures.push((name, svg));
     }
     // the collision-free region of a two-parameter grid
     let grid: Vec<&String> =
@@ -211,9 +215,12 @@ fn write_report(dir: &Path, plan: &PlanInfo, rows: &[Row]) -> Result<(), SweepEr
             point_size: 6,
             ..Panel::default()
         };
-        staging
-            .write("collision_free_region.svg", panels_svg(&format!("Sweep {}", plan.name), &[panel], 1)?.as_bytes())?;
+        let svg = panels_svg(&format!("Sweep {}", plan.name), &[panel], 1)?;
+        staging.write("collision_free_region.svg", svg.as_bytes())?;
+        figures.push(("collision_free_region.svg".to_string(), svg));
     }
+    // the page of it all: the runs, judged, and the figures
+    staging.write(crate::sim::report::FILE_NAME, super::report::html(dir, plan, rows, &figures).as_bytes())?;
     staging.commit()?;
     Ok(())
 }

@@ -7,6 +7,7 @@
 //!   already there with matching hashes, a failure recorded without stopping the others.
 //! - [`merge`]: the manifest and the run folders ⇒ `results.csv` and `report/`, with the
 //!   missing, failed and corrupt runs listed.
+//! - [`report`]: the merged results ⇒ `report/report.html`, the table of runs and the figures.
 //!
 //! Shards take every N-th run (run i belongs to shard i mod N), so the same folder can be
 //! run by Slurm job arrays, Kubernetes indexed jobs, HTCondor or GNU parallel alike.
@@ -15,6 +16,7 @@ pub mod json;
 pub mod merge;
 pub mod plan;
 pub mod run;
+pub mod report;
 
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;

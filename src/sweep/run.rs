@@ -83,6 +83,16 @@ struct Outcomes {
     summary: Option<Summary>,
     events: Option<String>,
     timeseries: Option<String>,
+    /// report.html, when asked for.
+    report: Option<String>,
+}
+
+/// How a shard runs its runs.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct RunOptions {
+    /// Write each run's report.html (off by default: a thousand runs would carry a
+    /// thousand copies of the viewer). A run already done without one is run again.
+    pub reports: bool,
 }
 
 /// The run's resolved scenario: the folder's base with the run's parameters.
@@ -94,7 +104,7 @@ pub fn scenario_of(base: &Scenario, entry: &ManifestEntry) -> Result<Scenario, S
     Ok(scenario)
 }
 
-fn execute(dir: &SweepDir, base: &Scenario, entry: &ManifestEntry, program: &str) -> Outcomes {
+fn execute(dir: &SweepDir, base: &Scenario, entry: &ManifestEntry, program: &str, options: RunOptions) -> Outcomes {
     let record = |status: &str, reason: Option<String>| RunRecord {
         id: entry.id.clone(),
         status: status.to_string(),
@@ -117,15 +127,17 @@ fn execute(dir: &SweepDir, base: &Scenario, entry: &ManifestEntry, program: &str
         }
         let run = crate::sim::run(&model, &mut |_| {});
         let summary = Summary::of(&model, &run);
+        let report = options.reports.then(|| crate::sim::report::html(&model, &run, &summary));
         Ok::<_, String>((
             summary,
             crate::sim::outputs::events_csv(&run),
             crate::sim::outputs::timeseries_csv(&model, &run),
             run.outcome,
+            report,
         ))
     });
     match attempt {
-        Ok(Ok((summary, events, timeseries, outcome))) => {
+        Ok(Ok((summary, events, timeseries, outcome, report))) => {
             let (status, reason) = match outcome {
                 Outcome::Completed => ("completed", None),
                 Outcome::Failed { step, t, cause } => {
@@ -137,16 +149,22 @@ fn execute(dir: &SweepDir, base: &Scenario, entry: &ManifestEntry, program: &str
                 summary: Some(summary),
                 events: Some(events),
                 timeseries: Some(timeseries),
+                report,
             }
         }
-        Ok(Err(reason)) => {
-            Outcomes { record: record("failed", Some(reason)), summary: None, events: None, timeseries: None }
-        }
+        Ok(Err(reason)) => Outcomes {
+            record: record("failed", Some(reason)),
+            summary: None,
+            events: None,
+            timeseries: None,
+            report: None,
+        },
         Err(message) => Outcomes {
             record: record("failed", Some(format!("internal error: {message}"))),
             summary: None,
             events: None,
             timeseries: None,
+            report: None,
         },
     }
 }
@@ -168,7 +186,8 @@ fn planned_hash(scenario: &Scenario) -> String {
 }
 
 fn write(dir: &SweepDir, outcomes: &Outcomes) -> Result<(), SweepError> {
-    let staging = Staging::prepare(&dir.run(&outcomes.record.id), 512 * 1024)?;
+    let report_size = outcomes.report.as_ref().map_or(0, |r| r.len());
+    let staging = Staging::prepare(&dir.run(&outcomes.record.id), 512 * 1024 + report_size)?;
     if let Some(summary) = &outcomes.summary {
         let json = serde_json::to_string_pretty(summary).expect("a summary serialises") + "\n";
         staging.write("summary.json", json.as_bytes())?;
@@ -178,6 +197,9 @@ fn write(dir: &SweepDir, outcomes: &Outcomes) -> Result<(), SweepError> {
     }
     if let Some(timeseries) = &outcomes.timeseries {
         staging.write("timeseries.csv", timeseries.as_bytes())?;
+    }
+    if let Some(report) = &outcomes.report {
+        staging.write(crate::sim::report::FILE_NAME, report.as_bytes())?;
     }
     // run.json last: with it the run counts as done
     let record = serde_json::to_string_pretty(&outcomes.record).expect("a record serialises") + "\n";
@@ -192,6 +214,17 @@ pub fn run_shard(
     dir: &Path,
     shard: Shard,
     jobs: usize,
+    progress: &(dyn Fn(usize, usize, usize, usize) + Sync),
+) -> Result<ShardReport, SweepError> {
+    run_shard_with(dir, shard, jobs, RunOptions::default(), progress)
+}
+
+/// `run_shard` with options (each run's report.html).
+pub fn run_shard_with(
+    dir: &Path,
+    shard: Shard,
+    jobs: usize,
+    options: RunOptions,
     progress: &(dyn Fn(usize, usize, usize, usize) + Sync),
 ) -> Result<ShardReport, SweepError> {
     let start = std::time::Instant::now();
@@ -234,10 +267,16 @@ pub fn run_shard(
                 if first_error.lock().expect("not poisoned").is_some() {
                     return;
                 }
-                if is_done(folder, entry, program) {
+                // with reports asked for, a run done without one is run again (one that
+                // failed before it simulated has nothing to report)
+                let run_dir = folder.run(&entry.id);
+                let reported = !options.reports
+                    || run_dir.join(crate::sim::report::FILE_NAME).is_file()
+                    || !run_dir.join("summary.json").is_file();
+                if is_done(folder, entry, program) && reported {
                     skipped.fetch_add(1, Ordering::Relaxed);
                 } else {
-                    let outcomes = execute(folder, base, entry, program);
+                    let outcomes = execute(folder, base, entry, program, options);
                     if let Err(e) = write(folder, &outcomes) {
                         first_error.lock().expect("not poisoned").get_or_insert(e);
                         return;

@@ -236,9 +236,22 @@ fn reach(geometry: &Geometry) -> f64 {
 
 /// The rock face of the replay. Today the plane of the scenario's `laneway.face`; the
 /// rock model adds the cut surface here, as `grid` and `frames`.
-fn face(model: &Model, _run: &Run) -> Option<ReplayFace> {
-    let x = model.laneway.as_ref()?.face?;
-    Some(ReplayFace { x, grid: None, frames: Vec::new() })
+fn face(model: &Model, run: &Run) -> Option<ReplayFace> {
+    let rock = model.rock.as_ref()?;
+    let x = rock.model.grid().x0;
+    let Some(cut) = &run.cutting else { return Some(ReplayFace { x, grid: None, frames: Vec::new() }) };
+    let f = &cut.frames;
+    let grid = FaceGrid { y0: f.y0, z0: f.z0, cell: f.cell, ny: f.ny, nz: f.nz };
+    let frames = f
+        .frames
+        .iter()
+        .map(|(t, cells, depth)| FaceFrame {
+            t: *t,
+            cells: cells.iter().map(|&c| c as usize).collect(),
+            depth: depth.iter().map(|&d| d as i64).collect(),
+        })
+        .collect();
+    Some(ReplayFace { x, grid: Some(grid), frames })
 }
 
 /// The replay document of a run.
@@ -275,6 +288,9 @@ pub fn replay(model: &Model, run: &Run) -> Replay {
     let mut names: Vec<String> = robot.links.iter().map(|l| l.name.clone()).collect();
     let surfaces = model.laneway.as_ref().map(laneway::surfaces).unwrap_or_default();
     names.extend(surfaces.iter().map(|s| s.name.to_string()));
+    if model.rock.is_some() {
+        names.push("rock".to_string());
+    }
     let laneway = model.laneway.as_ref().map(|spec| {
         let at_start = [link_poses(robot, &model.initial)];
         let all = if world.is_empty() { &at_start[..] } else { &world[..] };
@@ -334,6 +350,7 @@ pub fn replay(model: &Model, run: &Run) -> Replay {
         for s in &shown {
             let at = run.monitor.series.get(s.step).and_then(|c| c.closest[between as usize].as_ref());
             let other = at.and_then(|c| match between {
+                Between::ArmWall if c.other == "rock" => Some(robot.links.len() + surfaces.len()),
                 Between::ArmWall => surfaces.iter().position(|s| s.name == c.other).map(|i| robot.links.len() + i),
                 _ => robot.link_index(&c.other),
             });
@@ -957,16 +974,25 @@ mod tests {
         ] {
             assert_eq!(laneway[key].as_f64(), Some(want), "{key}");
         }
-        assert_eq!(data["face"], json!({"x": 6.0}), "the face is the plane of laneway.face");
+        // the face: the rock's first plane at laneway.face, and its cut surface on the
+        // replay's 0.1 m grid over the design section and the rock's 0.5 m margin
+        let face = &data["face"];
+        assert_eq!(face["x"], 6.0, "the face starts at laneway.face");
+        let grid = &face["grid"];
+        assert_eq!(
+            (grid["cell"].as_f64(), grid["y0"].as_f64(), grid["z0"].as_f64()),
+            (Some(0.1), Some(-8.5), Some(-2.4))
+        );
+        assert_eq!((grid["ny"].as_u64(), grid["nz"].as_u64()), (Some(170), Some(90)), "17 m x 9 m in 0.1 m cells");
         let x = numbers(&laneway["x_range"]);
         // the base box reaches 3 m behind its origin (its bounding sphere 3.13 m), and the
         // section is drawn a metre beyond the machine
         assert!(x[0] <= -4.0 && x[1] >= 6.0, "x_range {x:?}");
 
-        // names: the links, then floor, left_wall, right_wall, roof, face
+        // names: the links, then floor, left_wall, right_wall, roof, and the rock
         let names: Vec<&str> = data["names"].as_array().unwrap().iter().map(|n| n.as_str().unwrap()).collect();
         let links = model.robot.links.len();
-        assert_eq!(&names[links..], ["floor", "left_wall", "right_wall", "roof", "face"]);
+        assert_eq!(&names[links..], ["floor", "left_wall", "right_wall", "roof", "rock"]);
         let arm_wall = &data["closest"]["arm_wall"];
         let mut seen = 0;
         for (k, c) in run.monitor.series.iter().take(run.samples.len()).enumerate() {

@@ -246,7 +246,7 @@ fn plan_with(
     // the right arm's start: the fewest control steps that keep the heads apart
     let floor = passes.floor;
     let draft =
-        |offset: f64| scenario_text(base, robot, spec, target, &points, &segment_steps, &lifts, offset, floor, &head);
+        |offset: f64| scenario_text(base, robot, spec, target, &points, &segment_steps, &lifts, offset, floor, face);
     let model = build(&draft(0.0), target)?;
     let heads = heads_per_step(&model);
     let clearance = 2.0 * head.bounding + base.scenario.clearance.arm_arm;

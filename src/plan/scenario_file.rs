@@ -7,7 +7,7 @@ use std::path::Path;
 use crate::plan::{Lift, PlanSpec};
 use crate::robot::Robot;
 use crate::scenario::ScenarioFile;
-use crate::workspace::section::HeadSize;
+use crate::scenario::rock::{RockSpec, SectionSpec};
 
 /// The scenario file of a plan.
 #[allow(clippy::too_many_arguments)]
@@ -21,7 +21,7 @@ pub(super) fn scenario_text(
     lifts: &[Lift],
     start_offset: f64,
     floor: f64,
-    head: &HeadSize,
+    face: f64,
 ) -> String {
     let s = &base.scenario;
     let name = target.file_stem().map_or("plan".into(), |n| n.to_string_lossy().into_owned());
@@ -123,24 +123,46 @@ pub(super) fn scenario_text(
     );
     let _ =
         writeln!(out, "    control_rate: {:?}, // Hz\n    physics_step: {:?}, // s", s.control_rate, s.physics_step);
-    // the laneway: the section grown by the drum's reach beyond its inscribed ball and
-    // the wall clearance, its floor below the machine's body
-    let margin = (head.bounding - head.inscribed) + s.clearance.arm_wall;
+    // the laneway: the section's walls and roof or arch, its floor under the machine's
+    // body (which stands below the heads' lowest reach); the rock ahead of the face, cut
+    // to the section itself
     let body = lowest_body_point(robot);
-    let laneway_floor = (floor - margin).min(body - s.clearance.arm_wall - 0.01);
-    let wall_top = floor + spec.height - spec.arch_rise + if spec.arch_rise > 0.0 { 0.0 } else { margin };
+    let laneway_floor = floor.min(body - s.clearance.arm_wall - 0.01);
+    let wall_top = floor + spec.height - spec.arch_rise;
+    let shape = if spec.arch_rise > 0.0 { "Arched" } else { "Rectangular" };
     let _ = writeln!(
         out,
-        "    // the section grown by {margin:.3} m (the drum beyond its inscribed radius, and the wall clearance), its floor under the machine\n    laneway: (\n        shape: {},\n        width: {:?},\n        wall_height: {:?},\n        arch_rise: {:?},\n        floor: {:?},\n        center_y: 0.0,\n    ),",
-        if spec.arch_rise > 0.0 { "Arched" } else { "Rectangular" },
-        spec.width + 2.0 * margin,
+        "    // the section's walls and {}, its floor under the machine\n    laneway: (\n        shape: {shape},\n        width: {:?},\n        wall_height: {:?},\n        arch_rise: {:?},\n        floor: {:?},\n        center_y: 0.0,\n    ),",
+        if spec.arch_rise > 0.0 { "arch" } else { "roof" },
+        spec.width,
         wall_top - laneway_floor,
-        if spec.arch_rise > 0.0 { spec.arch_rise + margin } else { 0.0 },
+        spec.arch_rise,
         laneway_floor
     );
+    let _ = write!(out, "{}", rock_text(s.rock.as_ref(), face, spec, floor));
     let _ = writeln!(out, "    clearance: (arm_arm: {:?}, arm_wall: {:?}),", s.clearance.arm_arm, s.clearance.arm_wall);
     out.push_str(")\n");
     out
+}
+
+/// The scenario's `rock:` section: the base scenario's rock (coal by default) with its
+/// face on the plan's face plane and the planned section as its design section.
+fn rock_text(base: Option<&RockSpec>, face: f64, spec: &PlanSpec, floor: f64) -> String {
+    let mut rock = base.cloned().unwrap_or_default();
+    rock.face = Some(face);
+    rock.section = Some(SectionSpec {
+        center_y: 0.0,
+        width: spec.width,
+        floor,
+        wall_height: spec.height - spec.arch_rise,
+        arch_rise: spec.arch_rise,
+    });
+    let text = ron::ser::to_string_pretty(&rock, ron::ser::PrettyConfig::new().indentor("    ".to_string()))
+        .unwrap_or_else(|_| "()".into());
+    let indented = text.lines().collect::<Vec<_>>().join("\n    ");
+    format!(
+        "    // the rock ahead of the face, fixed in the world: the heads start on its first plane\n    rock: {indented},\n"
+    )
 }
 
 /// The lowest point of the robot's collision shapes at the zero configuration (the

@@ -41,6 +41,26 @@ pub struct RockSpec {
     /// x in W of the station where forming quality is measured, m (default: none: the
     /// initial face plus half the median removal over the design section's cells).
     pub station: Option<f64>,
+    /// The design section the cut is judged against (default: none: the laneway's).
+    pub section: Option<SectionSpec>,
+}
+
+/// A design section: vertical walls and a flat roof, or a circular arch through the wall
+/// tops, constant along x.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SectionSpec {
+    /// y of the centre line in W, m (required).
+    pub center_y: f64,
+    /// Between the walls, m (required).
+    pub width: f64,
+    /// z of the floor in W, m (required).
+    pub floor: f64,
+    /// Height of the walls above the floor, m (required).
+    pub wall_height: f64,
+    /// Rise of the arch above the wall tops, m; 0: a flat roof (default: 0).
+    #[serde(default)]
+    pub arch_rise: f64,
 }
 
 impl Default for RockSpec {
@@ -54,6 +74,7 @@ impl Default for RockSpec {
             layers: Vec::new(),
             strength_field: None,
             station: None,
+            section: None,
         }
     }
 }

@@ -550,14 +550,29 @@ impl Check<'_> {
                 return Err(self.invalid("rock.face", "the rock has no face: give rock.face or laneway.face".into()));
             }
         };
-        let design = DesignSection {
-            center_y: laneway.center_y,
-            width: laneway.width,
-            floor: laneway.floor,
-            wall_height: laneway.wall_height,
-            arch_rise: if laneway.shape == SectionShape::Arched { laneway.arch_rise } else { 0.0 },
+        let (design, field) = match &spec.section {
+            Some(d) => (
+                DesignSection {
+                    center_y: d.center_y,
+                    width: d.width,
+                    floor: d.floor,
+                    wall_height: d.wall_height,
+                    arch_rise: d.arch_rise,
+                },
+                "rock.section",
+            ),
+            None => (
+                DesignSection {
+                    center_y: laneway.center_y,
+                    width: laneway.width,
+                    floor: laneway.floor,
+                    wall_height: laneway.wall_height,
+                    arch_rise: if laneway.shape == SectionShape::Arched { laneway.arch_rise } else { 0.0 },
+                },
+                "laneway",
+            ),
         };
-        design.validate().map_err(|p| self.invalid("laneway", p))?;
+        design.validate().map_err(|p| self.invalid(field, p))?;
         let (y, z) = design.bounds();
         let model = RockModel::build(&spec, face, y, z).map_err(|p| self.invalid("rock", p))?;
         let drums = [0, 1].map(|arm| {

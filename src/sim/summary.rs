@@ -165,9 +165,11 @@ pub struct CuttingSummary {
     pub overbreak_area_m2: f64,
     pub overbreak_max_m: f64,
     pub overbreak_at_m: Option<[f64; 2]>,
-    /// The face's relief over the design section's cut cells (greatest minus least
-    /// removal): the scallops the passes leave, m.
+    /// The deepest ridge of rock the passes leave on the face (along each column of the
+    /// design section), m, and the face's whole relief (greatest minus least removal over
+    /// the cut cells), m.
     pub scallop_height_m: f64,
+    pub face_relief_m: f64,
     /// Area cut open at the station and the design section's area, m².
     pub cut_area_m2: f64,
     pub design_area_m2: f64,
@@ -208,7 +210,8 @@ impl CuttingSummary {
             overbreak_area_m2: q.overbreak.area,
             overbreak_max_m: q.overbreak.largest,
             overbreak_at_m: q.overbreak.at.map(|(y, z)| [y, z]),
-            scallop_height_m: q.relief,
+            scallop_height_m: q.scallop,
+            face_relief_m: q.relief,
             cut_area_m2: q.cut_area,
             design_area_m2: q.design_area,
         })

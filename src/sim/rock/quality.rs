@@ -164,9 +164,14 @@ pub struct Quality {
     pub underbreak: Break,
     /// Rock taken outside the design section.
     pub overbreak: Break,
-    /// Face relief (scallop height): the greatest minus the least removal over the
-    /// design section's cells that were cut at all, m.
+    /// Face relief: the greatest minus the least removal over the design section's cells
+    /// that were cut at all, m (in mode 2 mostly the advance during the cycle).
     pub relief: f64,
+    /// Scallop height: the deepest ridge of rock the passes leave on the face, m: along
+    /// each column of the design section, the removal short of the lower of the greatest
+    /// removals above and below a cell (the depth of the valley it lies in, as water
+    /// would fill it).
+    pub scallop: f64,
     /// Area of the open cells at the station, m².
     pub cut_area: f64,
     /// Area of the design section, m² (exact).
@@ -174,25 +179,41 @@ pub struct Quality {
 }
 
 /// The station for forming quality: the model's (`RockSpec.station`) if it fixes one,
-/// else the initial face plus half the median removal over the design section's cells
-/// (mid-way into a cut of even depth); the initial face where no cell is inside.
+/// else the initial face plus half the removal that all but the shallowest 5 % of the
+/// design section's cut cells reach (mid-way into the shallowest passes, so the section
+/// there is what every pass cut); the initial face where nothing inside was cut.
 pub fn station(model: &RockModel, face: &Face, section: &DesignSection) -> f64 {
     if let Some(x) = model.station() {
         return x;
     }
-    model.grid().x0 + 0.5 * median_removal(model, face, section)
+    let mut cut: Vec<f64> = inside_removals(model, face, section).into_iter().filter(|&r| r > 0.0).collect();
+    if cut.is_empty() {
+        return model.grid().x0;
+    }
+    cut.sort_unstable_by(f64::total_cmp);
+    let shallow = cut[(cut.len() - 1) * STATION_PERCENTILE / 100];
+    model.grid().x0 + 0.5 * shallow
 }
 
-/// The median removal over the design section's cells, m (0 where no cell is inside):
-/// how far the face advanced.
-pub fn median_removal(model: &RockModel, face: &Face, section: &DesignSection) -> f64 {
-    let mut inside: Vec<f64> = all_cells(face)
+/// The percentile of the cut cells' removal whose half sets the default station: the
+/// shallowest passes, with the odd stray cell ignored.
+pub const STATION_PERCENTILE: usize = 5;
+
+/// The removal of every cell of the design section, m.
+fn inside_removals(model: &RockModel, face: &Face, section: &DesignSection) -> Vec<f64> {
+    all_cells(face)
         .filter(|&(i, j, _)| {
             let (y, z) = model.cell_centre(i, j);
             section.contains(y, z)
         })
         .map(|(i, j, _)| face.removed(i, j))
-        .collect();
+        .collect()
+}
+
+/// The median removal over the design section's cells, m (0 where no cell is inside):
+/// how far the face advanced.
+pub fn median_removal(model: &RockModel, face: &Face, section: &DesignSection) -> f64 {
+    let mut inside = inside_removals(model, face, section);
     let n = inside.len();
     if n == 0 {
         return 0.0;
@@ -210,6 +231,7 @@ pub fn assess(model: &RockModel, face: &Face, section: &DesignSection, station: 
         underbreak: Break::default(),
         overbreak: Break::default(),
         relief: 0.0,
+        scallop: 0.0,
         cut_area: 0.0,
         design_area: section.area(),
     };
@@ -241,7 +263,51 @@ pub fn assess(model: &RockModel, face: &Face, section: &DesignSection, station: 
     if least <= greatest {
         quality.relief = greatest - least;
     }
+    quality.scallop = scallop(model, face, section);
     quality
+}
+
+/// The deepest valley in the removal along any column (fixed y) of the design section.
+fn scallop(model: &RockModel, face: &Face, section: &DesignSection) -> f64 {
+    let grid = model.grid();
+    let mut deepest = 0.0f64;
+    let mut column: Vec<f64> = Vec::with_capacity(grid.nz);
+    let (mut above, mut below) = (Vec::with_capacity(grid.nz), Vec::with_capacity(grid.nz));
+    for i in 0..grid.ny {
+        // the runs of inside cells along the column, each on its own
+        let mut j = 0;
+        while j < grid.nz {
+            column.clear();
+            while j < grid.nz && {
+                let (y, z) = model.cell_centre(i, j);
+                section.contains(y, z)
+            } {
+                column.push(face.removed(i, j));
+                j += 1;
+            }
+            j += 1;
+            if column.len() < 3 {
+                continue;
+            }
+            above.clear();
+            below.clear();
+            let mut m = 0.0f64;
+            for &r in &column {
+                m = m.max(r);
+                below.push(m);
+            }
+            m = 0.0;
+            for &r in column.iter().rev() {
+                m = m.max(r);
+                above.push(m);
+            }
+            above.reverse();
+            for k in 0..column.len() {
+                deepest = deepest.max(below[k].min(above[k]) - column[k]);
+            }
+        }
+    }
+    deepest
 }
 
 fn all_cells(face: &Face) -> impl Iterator<Item = (usize, usize, f64)> + '_ {
@@ -346,19 +412,42 @@ mod tests {
     }
 
     #[test]
-    fn the_default_station_is_half_way_to_the_median_removal() {
+    fn the_default_station_is_half_way_into_the_shallowest_cuts() {
         let section = DesignSection { center_y: 0.0, width: 2.0, floor: 0.0, wall_height: 1.0, arch_rise: 0.0 };
         let (y, z) = section.bounds();
         let spec = RockSpec { cell: 0.1, ..RockSpec::default() };
         let model = RockModel::build(&spec, 5.0, y, z).unwrap();
         let mut face = Face::new(&model);
         assert_eq!(station(&model, &face, &section), 5.0, "uncut: the face itself");
-        // 120 of the 200 inside cells removed 0.8 m, the rest 0.2 m: the median is 0.8
+        // 120 of the 200 inside cells removed 0.8 m, the other 80 0.2 m: the 5th percentile is 0.2
         let grid = *model.grid();
         face.set_removed(grid.cells_overlapping((-0.99, 0.99), (0.01, 0.99)).unwrap(), 0.2);
         face.set_removed(grid.cells_overlapping((-0.99, 0.19), (0.01, 0.99)).unwrap(), 0.8);
-        assert!((station(&model, &face, &section) - 5.4).abs() < 1e-12, "half of 0.8 beyond 5");
+        assert!((station(&model, &face, &section) - 5.1).abs() < 1e-12, "half of 0.2 beyond 5");
+        // and the median, how far the face advanced
+        assert!((median_removal(&model, &face, &section) - 0.8).abs() < 1e-12);
         let fixed = RockModel::build(&RockSpec { station: Some(5.1), ..spec }, 5.0, y, z).unwrap();
         assert_eq!(station(&fixed, &Face::new(&fixed), &section), 5.1, "the spec's station wins");
+    }
+
+    #[test]
+    fn a_ridge_between_two_passes_is_the_scallop_and_a_slope_is_none() {
+        let section = DesignSection { center_y: 0.0, width: 2.0, floor: 0.0, wall_height: 1.0, arch_rise: 0.0 };
+        let (y, z) = section.bounds();
+        let model = RockModel::build(&RockSpec { cell: 0.1, ..RockSpec::default() }, 5.0, y, z).unwrap();
+        let grid = *model.grid();
+        let mut face = Face::new(&model);
+        // a face removed more the lower it is: relief, but no ridge
+        for j in 0..grid.nz {
+            let (_, zc) = grid.cell_centre(0, j);
+            face.set_removed(CellRect { i0: 0, i1: grid.ny, j0: j, j1: j + 1 }, (1.5 - zc).max(0.0));
+        }
+        let q = assess(&model, &face, &section, 5.05);
+        assert!(q.scallop < 1e-12 && q.relief > 0.8, "{q:?}");
+        // two passes 0.6 m deep, the band between them (z 0.4..0.6) only 0.45 m: a 0.15 m ridge
+        face.set_removed(grid.cells_overlapping((-0.99, 0.99), (0.01, 0.99)).unwrap(), 0.6);
+        face.set_removed(grid.cells_overlapping((-0.99, 0.99), (0.41, 0.59)).unwrap(), 0.45);
+        let q = assess(&model, &face, &section, 5.05);
+        assert!((q.scallop - 0.15).abs() < 1e-12, "{q:?}");
     }
 }

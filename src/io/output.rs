@@ -12,18 +12,20 @@
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-/// A file or folder that could not be written.
+/// A file or folder that could not be written. `path` is always a place the user named
+/// (the output folder, a file in it, the file to write), never the staging folder or
+/// temporary file dacr writes into first, whose names mean nothing to the user.
 #[derive(Debug, thiserror::Error)]
 #[error("{path}: {what}: {source}")]
 pub struct OutputError {
     pub path: PathBuf,
-    pub what: &'static str,
+    pub what: String,
     #[source]
     pub source: std::io::Error,
 }
 
-fn error<'a>(path: &'a Path, what: &'static str) -> impl FnOnce(std::io::Error) -> OutputError + 'a {
-    move |source| OutputError { path: path.to_path_buf(), what, source }
+fn error<'a>(path: &'a Path, what: &'a str) -> impl FnOnce(std::io::Error) -> OutputError + 'a {
+    move |source| OutputError { path: path.to_path_buf(), what: what.to_string(), source }
 }
 
 /// The file that marks a folder as a dacr output, which the next run may replace.
@@ -34,7 +36,7 @@ const MARKER_TEXT: &[u8] = b"a dacr output folder: the next run into it replaces
 fn refused(path: &Path, why: &str) -> OutputError {
     OutputError {
         path: path.to_path_buf(),
-        what: "refused as an output folder",
+        what: "refused as an output folder".into(),
         source: std::io::Error::new(std::io::ErrorKind::AlreadyExists, why.to_string()),
     }
 }
@@ -95,13 +97,17 @@ fn is_output_file(name: &str) -> bool {
 /// goes back if the new one never arrived (else it goes), and staging folders of
 /// processes that no longer run go.
 fn recover(parent: &Path, name: &str, target: &Path) -> Result<(), OutputError> {
-    let aside = parent.join(format!(".{name}.old"));
+    let aside_name = format!(".{name}.old");
+    let aside = parent.join(&aside_name);
     // only an earlier output moved aside by dacr (marked), never a folder of the user's
     if aside.join(MARKER).is_file() {
         if std::fs::symlink_metadata(target).is_err() {
-            std::fs::rename(&aside, target).map_err(error(&aside, "cannot restore the previous output"))?;
+            let what =
+                format!("cannot put back the previous output, which an interrupted run left beside it as {aside_name}");
+            std::fs::rename(&aside, target).map_err(error(target, &what))?;
         } else {
-            std::fs::remove_dir_all(&aside).map_err(error(&aside, "cannot remove a previous output left aside"))?;
+            let what = format!("cannot remove the previous output an interrupted run left beside it as {aside_name}");
+            std::fs::remove_dir_all(&aside).map_err(error(target, &what))?;
         }
     }
     // the staging folders: once a folder a process (a sweep prepares every run folder in
@@ -177,13 +183,15 @@ impl Staging {
         std::fs::create_dir_all(parent).map_err(error(parent, "cannot create the output folder's parent"))?;
         recover(parent, &name, target)?;
         check_replaceable(target)?;
+        // the staging folder's name is dacr's own: messages name the target
         let staging = parent.join(format!(".{name}.partial-{}-{}", host(), std::process::id()));
         if staging.exists() {
-            std::fs::remove_dir_all(&staging).map_err(error(&staging, "cannot clear an old staging folder"))?;
+            std::fs::remove_dir_all(&staging)
+                .map_err(error(target, "cannot clear what an earlier write of this output left beside it"))?;
         }
-        std::fs::create_dir(&staging).map_err(error(&staging, "cannot create the staging folder"))?;
+        std::fs::create_dir(&staging).map_err(error(target, "cannot create the output folder"))?;
         std::fs::write(staging.join(MARKER), MARKER_TEXT)
-            .map_err(error(&staging, "cannot write into the staging folder"))?;
+            .map_err(error(target, "cannot write into the output folder"))?;
         // the room on the file system, then a probe write into the staging folder
         let probe = staging.join(".write-check");
         let room = fs4::available_space(&staging).and_then(|available| {
@@ -199,8 +207,8 @@ impl Staging {
         if let Err(source) = room {
             let _ = std::fs::remove_dir_all(&staging);
             return Err(OutputError {
-                path: parent.to_path_buf(),
-                what: "the output does not fit (or cannot be written)",
+                path: target.to_path_buf(),
+                what: "the output does not fit (or cannot be written)".into(),
                 source,
             });
         }
@@ -217,11 +225,11 @@ impl Staging {
         &self.target
     }
 
-    /// Writes one file into the staging folder.
+    /// Writes one file into the staging folder (an error names it in the target).
     pub fn write(&self, name: &str, bytes: &[u8]) -> Result<(), OutputError> {
-        let path = self.staging.join(name);
-        let mut f = std::fs::File::create(&path).map_err(error(&path, "cannot create"))?;
-        f.write_all(bytes).map_err(error(&path, "cannot write"))
+        let shown = self.target.join(name);
+        let mut f = std::fs::File::create(self.staging.join(name)).map_err(error(&shown, "cannot create"))?;
+        f.write_all(bytes).map_err(error(&shown, "cannot write"))
     }
 
     /// Puts the staging folder in place of the target (the old target, if any, goes).
@@ -233,7 +241,7 @@ impl Staging {
         }
         std::fs::rename(&self.staging, &self.target).map_err(error(&self.target, "cannot move the new output in"))?;
         if old.exists() {
-            std::fs::remove_dir_all(&old).map_err(error(&old, "cannot remove the previous output"))?;
+            std::fs::remove_dir_all(&old).map_err(error(&self.target, "cannot remove the previous output"))?;
         }
         Ok(self.target.clone())
     }
@@ -255,7 +263,7 @@ pub fn write_file(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
     let temporary = parent.join(format!(".{name}.partial-{}-{}", host(), std::process::id()));
     let written = std::fs::File::create(&temporary)
         .and_then(|mut f| f.write_all(bytes))
-        .map_err(error(&temporary, "cannot write"))
+        .map_err(error(path, "cannot write"))
         .and_then(|()| std::fs::rename(&temporary, path).map_err(error(path, "cannot move the new file in")));
     if written.is_err() {
         let _ = std::fs::remove_file(&temporary);
@@ -409,6 +417,32 @@ mod tests {
         assert!(write_file(&root.join("missing/plan.ron"), b"()").is_err());
         let names: Vec<_> = std::fs::read_dir(&root).unwrap().map(|e| e.unwrap().file_name()).collect();
         assert_eq!(names, vec![std::ffi::OsString::from("plan.ron")]);
+        let _ = std::fs::remove_dir_all(&root);
+    }
+
+    #[test]
+    fn an_error_names_the_place_given_never_the_staging_folder_or_temporary_file() {
+        let plain = |message: &str, place: &Path| {
+            assert!(message.starts_with(&format!("{}: ", place.display())), "names {}: {message}", place.display());
+            assert!(!message.contains(".partial") && !message.contains(&host()), "no staging name: {message}");
+        };
+        // a place where nothing can be created (on Linux, /proc takes no new entries, even from root)
+        if cfg!(target_os = "linux") {
+            let target = Path::new("/proc/nope");
+            plain(&Staging::prepare(target, 10).unwrap_err().to_string(), target);
+            let file = Path::new("/proc/nope.ron");
+            plain(&write_file(file, b"()").unwrap_err().to_string(), file);
+        }
+        // a staging folder that went away under a write and a commit
+        let root = scratch("names");
+        let target = root.join("run");
+        let staging = Staging::prepare(&target, 10).unwrap();
+        std::fs::remove_dir_all(staging.path()).unwrap();
+        plain(&staging.write("summary.json", b"{}").unwrap_err().to_string(), &target.join("summary.json"));
+        plain(&staging.commit().unwrap_err().to_string(), &target);
+        // a file in a folder that does not exist
+        let file = root.join("missing/plan.ron");
+        plain(&write_file(&file, b"()").unwrap_err().to_string(), &file);
         let _ = std::fs::remove_dir_all(&root);
     }
 

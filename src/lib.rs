@@ -7,6 +7,8 @@
 pub mod io;
 /// URDF ⇒ `Robot` ⇒ kinematics, J_R (Eq. 6), closed-form IK, pseudo-inverse.
 pub mod robot;
+/// A file name ⇒ where it is: as given, in `scenarios/`, or among the shipped files built in.
+pub mod shipped;
 /// RON file (+ `--set`) ⇒ `Scenario`, and the robot it names.
 pub mod scenario;
 /// `Scenario` ⇒ `Model` ⇒ the loop (trajectory, controller, plant, monitor) ⇒ `Run` ⇒ outputs.

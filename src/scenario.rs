@@ -15,6 +15,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::io::error::{RobotError, ScenarioError};
 use crate::robot::{Robot, RobotNames};
+use crate::shipped::{self, Resolved, Source};
 
 /// The paper's K1 = diag(0.08, 0.068, 0.083, 0.07, 0.065, 0.08) (Sec. 5.3).
 pub const PAPER_GAINS: [f64; 6] = [0.08, 0.068, 0.083, 0.07, 0.065, 0.08];
@@ -329,13 +330,23 @@ pub struct ScenarioFile {
 impl Scenario {
     /// Reads a scenario file, applies `--set` overrides and resolves relative paths.
     pub fn load(file: &Path, overrides: &[String]) -> Result<ScenarioFile, ScenarioError> {
-        let text =
-            std::fs::read_to_string(file).map_err(|source| ScenarioError::Io { file: file.to_path_buf(), source })?;
-        Scenario::from_ron_str(&text, file, overrides)
+        Scenario::load_source(&Source::File(file.to_path_buf()), overrides)
+    }
+
+    /// Reads a scenario from a file or the shipped files (see `shipped::find`), applies
+    /// `--set` overrides and resolves relative paths as for the file.
+    pub fn load_source(source: &Source, overrides: &[String]) -> Result<ScenarioFile, ScenarioError> {
+        let text = source.text().map_err(|e| ScenarioError::Io { file: source.shown(), source: e })?;
+        Scenario::parse(&text, source, overrides)
     }
 
     /// Parses scenario text; `file` locates relative paths and names the file in messages.
     pub fn from_ron_str(text: &str, file: &Path, overrides: &[String]) -> Result<ScenarioFile, ScenarioError> {
+        Scenario::parse(text, &Source::File(file.to_path_buf()), overrides)
+    }
+
+    fn parse(text: &str, source: &Source, overrides: &[String]) -> Result<ScenarioFile, ScenarioError> {
+        let file = &source.shown();
         let options = ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME);
         let mut scenario: Scenario = read_ron(text, &options).map_err(|(line, column, message)| {
             ScenarioError::Syntax { file: file.to_path_buf(), line, column, message }
@@ -355,13 +366,15 @@ impl Scenario {
             })?;
         }
         if scenario.name.is_none() {
-            scenario.name = Some(file.file_stem().map_or("scenario".into(), |s| s.to_string_lossy().into_owned()));
+            scenario.name = Some(source.stem().unwrap_or_else(|| "scenario".into()));
         }
-        let folder = file.parent().unwrap_or(Path::new(""));
-        if let Some(urdf) = &scenario.robot.urdf
-            && urdf.is_relative()
-        {
-            scenario.robot.urdf = Some(folder.join(urdf));
+        // a relative URDF is taken from the scenario's folder; the shipped one is built in
+        if let Some(urdf) = &scenario.robot.urdf {
+            scenario.robot.urdf = match source.resolve(urdf) {
+                Resolved::File(path) => Some(path),
+                Resolved::Shipped(file) if file == &shipped::URDF => None,
+                Resolved::Shipped(file) => Some(PathBuf::from(file.path)),
+            };
         }
         Ok(ScenarioFile { file: file.to_path_buf(), scenario })
     }
@@ -600,7 +613,7 @@ fn step_into_variant<'a>(node: &'a mut serde_json::Value, part: &str) -> &'a mut
 }
 
 /// The URDF used when a scenario names none: `urdf/dacr.urdf`, built into the program.
-pub const BUILT_IN_URDF: &str = include_str!("../urdf/dacr.urdf");
+pub const BUILT_IN_URDF: &str = shipped::URDF.text;
 
 /// How the built-in URDF is named in messages.
 pub const BUILT_IN_URDF_NAME: &str = "urdf/dacr.urdf (built in)";

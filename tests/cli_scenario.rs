@@ -113,3 +113,16 @@ fn an_output_that_is_a_file_or_a_folder_of_other_files_is_refused_before_the_run
     }
     let _ = std::fs::remove_dir_all(&root);
 }
+
+#[test]
+fn an_output_folder_that_cannot_be_made_is_named_as_given_not_by_its_staging_folder() {
+    if !cfg!(target_os = "linux") {
+        return;
+    }
+    // /proc takes no new entries, even from root
+    let out = dacr(&["scenario", "mode2.ron", "--quiet", "--out", "/proc/nope"]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stderr.starts_with("error: /proc/nope: cannot create the output folder"), "{stderr}");
+    assert!(!stderr.contains(".partial") && !stderr.contains(".nope"), "no staging name: {stderr}");
+}

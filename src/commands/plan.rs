@@ -57,7 +57,7 @@ fn parse_section(text: &str) -> Result<(f64, f64)> {
 pub fn run(args: &PlanArgs) -> Result<ExitCode> {
     let (width, height) = parse_section(&args.section)?;
     let base = match &args.scenario {
-        Some(file) => Scenario::load(&super::scenario::find_scenario(file), &[])?,
+        Some(file) => super::scenario::load(file, &[], "plan --scenario")?,
         None => Scenario::from_ron_str("()", std::path::Path::new("plan.ron"), &[])?,
     };
     let robot = scenario_robot(&base)?;

@@ -1,20 +1,21 @@
 //! `dacr scenario FILE`: load, check, simulate, write the outputs, say the outcome.
 
 use std::io::IsTerminal;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
 use anyhow::Result;
+use dacr::ScenarioError;
 use dacr::io::output::Staging;
-use dacr::scenario::Scenario;
+use dacr::scenario::{Scenario, ScenarioFile};
 use dacr::sim::Outcome;
 use dacr::sim::model::Model;
 use dacr::sim::summary::Summary;
 
 #[derive(clap::Args)]
 pub struct ScenarioArgs {
-    /// The scenario file (RON), looked up in the current folder, then in scenarios/.
+    /// The scenario file (RON): the path as given, else scenarios/FILE in the current folder, else a shipped scenario of that name built into dacr.
     pub file: PathBuf,
     /// Override a field by its dotted path, e.g. --set controller.damping=0.1 (repeatable).
     #[arg(long = "set", value_name = "PATH=VALUE")]
@@ -38,13 +39,21 @@ pub enum FailOn {
     Proximity,
 }
 
-/// A scenario file as given, else the same name in scenarios/.
-pub(crate) fn find_scenario(file: &std::path::Path) -> PathBuf {
-    if file.exists() || file.is_absolute() {
-        return file.to_path_buf();
-    }
-    let shipped = std::path::Path::new("scenarios").join(file);
-    if shipped.exists() { shipped } else { file.to_path_buf() }
+/// The scenario named on the command line (as given, in scenarios/, or shipped), read
+/// with its overrides; a sweep file given instead is refused, naming the command it is for.
+pub(crate) fn load(name: &Path, set: &[String], command: &str) -> Result<ScenarioFile> {
+    let source = dacr::shipped::find(name)?;
+    Scenario::load_source(&source, set).map_err(|e| match e {
+        ScenarioError::Syntax { .. } if source.text().is_ok_and(|text| dacr::sweep::plan::is_sweep_file(&text)) => {
+            anyhow::anyhow!(
+                "{}: this is a sweep file (a base scenario and the parameters to vary), not a scenario: \
+                 `dacr {command}` takes a scenario; run the sweep with `dacr sweep {}`",
+                source.shown().display(),
+                name.display()
+            )
+        }
+        e => e.into(),
+    })
 }
 
 /// Wall-clock times of one `dacr scenario` run (timing.json; never in summary.json).
@@ -59,8 +68,7 @@ struct Timing {
 
 pub fn run(args: &ScenarioArgs) -> Result<ExitCode> {
     let start = Instant::now();
-    let file = find_scenario(&args.file);
-    let source = Scenario::load(&file, &args.set)?;
+    let source = load(&args.file, &args.set, "scenario")?;
     let model = Model::build(&source)?;
     let target = args.out.clone().unwrap_or_else(|| model.output.clone());
     let staging = Staging::prepare(&target, dacr::sim::outputs::expected_size(&model))?;

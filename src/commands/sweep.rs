@@ -8,6 +8,8 @@ use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
 use anyhow::{Result, bail};
+use dacr::scenario::Scenario;
+use dacr::sweep::SweepError;
 use dacr::sweep::run::Shard;
 
 #[derive(clap::Args)]
@@ -51,15 +53,31 @@ fn default_dir(file: &Path, out: &Option<PathBuf>) -> PathBuf {
     out.clone().unwrap_or_else(|| Path::new("out").join(file.file_stem().unwrap_or_default()))
 }
 
-fn find(file: &Path) -> PathBuf {
-    if file.exists() { file.to_path_buf() } else { Path::new("scenarios").join(file) }
+/// Plans the sweep file named on the command line (as given, in scenarios/, or shipped)
+/// into `dir`; a scenario given instead is refused, naming the command it is for.
+fn plan(file: &Path, dir: &Path) -> Result<dacr::sweep::plan::Planned> {
+    let source = dacr::shipped::find(file)?;
+    dacr::sweep::plan::plan_source(&source, dir).map_err(|e| match e {
+        SweepError::Syntax { .. }
+            if source.text().is_ok_and(|text| Scenario::from_ron_str(&text, &source.shown(), &[]).is_ok()) =>
+        {
+            anyhow::anyhow!(
+                "{}: this is a scenario, not a sweep file: run it with `dacr scenario {}`; to sweep it, \
+                 name it as the base of a sweep file: Sweep(base: \"{}\", vary: [Grid(path: \"rail_speed\", values: [0.01, 0.02])])",
+                source.shown().display(),
+                file.display(),
+                file.display()
+            )
+        }
+        e => e.into(),
+    })
 }
 
 pub fn run(args: &SweepArgs) -> Result<ExitCode> {
     match &args.action {
         Some(SweepAction::Plan { file, out }) => {
             let dir = default_dir(file, out);
-            let planned = dacr::sweep::plan::plan(&find(file), &dir)?;
+            let planned = plan(file, &dir)?;
             say!(
                 "{}: {} runs planned -> {}",
                 planned.info.name,
@@ -78,7 +96,7 @@ pub fn run(args: &SweepArgs) -> Result<ExitCode> {
         None => {
             let Some(file) = &args.file else { bail!("give a sweep file, or one of plan, run, merge (see --help)") };
             let dir = default_dir(file, &args.out);
-            let planned = dacr::sweep::plan::plan(&find(file), &dir)?;
+            let planned = plan(file, &dir)?;
             say!("{}: {} runs planned in {}", planned.info.name, planned.info.runs, dir.display());
             run_shard(&dir, Shard::ALL, args.jobs)?;
             merge(&dir)

@@ -7,7 +7,7 @@ use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
 use dacr::io::output::Staging;
-use dacr::scenario::{Scenario, ScenarioFile};
+use dacr::scenario::ScenarioFile;
 use dacr::sim::model::Model;
 use dacr::workspace::report::{Sections, WorkspaceSummary};
 use dacr::workspace::section::HeadSize;
@@ -15,7 +15,7 @@ use dacr::workspace::{Workspace, WorkspaceSpec, scenario_robot};
 
 #[derive(clap::Args)]
 pub struct WorkspaceArgs {
-    /// The scenario file (RON) whose robot is studied, looked up in the current folder, then in scenarios/.
+    /// The scenario file (RON) whose robot is studied: the path as given, else scenarios/FILE in the current folder, else a shipped scenario built into dacr.
     pub file: PathBuf,
     /// Monte Carlo configurations N per mode (the paper: 10000).
     #[arg(long, default_value_t = 10_000_000)]
@@ -100,8 +100,7 @@ fn check_rail_travel(travel: f64, source: &ScenarioFile, robot: &dacr::Robot) ->
 
 pub fn run(args: &WorkspaceArgs) -> Result<ExitCode> {
     let start = Instant::now();
-    let file = super::scenario::find_scenario(&args.file);
-    let source = Scenario::load(&file, &args.set)?;
+    let source = super::scenario::load(&args.file, &args.set, "workspace")?;
     let robot = scenario_robot(&source)?;
     if !(args.arch_ratio > 0.0 && args.arch_ratio <= 0.5) {
         bail!("--arch-ratio {}: give a rise over width in (0, 0.5] (0.5: semicircular)", args.arch_ratio);
@@ -141,7 +140,7 @@ pub fn run(args: &WorkspaceArgs) -> Result<ExitCode> {
         Ok(w) => w,
         Err(e) => {
             staging.abandon();
-            return Err(anyhow::Error::new(e).context(format!("{}: the workspace of its robot", file.display())));
+            return Err(anyhow::Error::new(e).context(format!("{}: the workspace of its robot", source.file.display())));
         }
     };
     let computed = compute_start.elapsed().as_secs_f64();

@@ -26,6 +26,7 @@ use super::{ManifestEntry, PlanInfo, SweepDir, SweepError, content_hash, program
 use crate::io::random::Xoshiro256PlusPlus;
 use crate::scenario::BUILT_IN_URDF;
 use crate::scenario::Scenario;
+use crate::shipped::Source;
 
 /// A sweep file.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -34,7 +35,8 @@ pub struct SweepFile {
     /// The sweep's name (default: the file's stem).
     #[serde(default)]
     pub name: Option<String>,
-    /// The base scenario, relative to the sweep file (also looked up in `scenarios/`).
+    /// The base scenario: next to the sweep file, else as `dacr scenario` looks for it
+    /// (as given, in `scenarios/`, among the shipped scenarios).
     pub base: PathBuf,
     /// Overrides applied to the base before anything is varied, as with `--set`.
     #[serde(default)]
@@ -212,25 +214,172 @@ fn expand_axis(axis: &Axis, draws: &mut Draws, file: &Path, place: &str) -> Resu
 
 /// Reads a sweep file.
 pub fn read(file: &Path) -> Result<SweepFile, SweepError> {
-    let text = std::fs::read_to_string(file).map_err(|source| SweepError::Io { file: file.to_path_buf(), source })?;
-    parse(&text, file)
+    read_source(&Source::File(file.to_path_buf()))
+}
+
+/// Reads a sweep file from disk or the shipped files (see `shipped::find`).
+pub fn read_source(source: &Source) -> Result<SweepFile, SweepError> {
+    let text = source.text().map_err(|e| SweepError::Io { file: source.shown(), source: e })?;
+    parse(&text, &source.shown())
 }
 
 /// Parses sweep-file text; `file` names it in messages.
 pub fn parse(text: &str, file: &Path) -> Result<SweepFile, SweepError> {
     let options = ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME);
-    options.from_str(text).map_err(|e| SweepError::Syntax {
+    let sweep = options.from_str(text).map_err(|e| SweepError::Syntax {
         file: file.to_path_buf(),
         line: e.span.start.line,
         column: e.span.start.col,
         message: e.code.to_string(),
-    })
+    })?;
+    // a grid's values are read as plain data, where RON reads a bare word as nothing
+    if let Some((word, line, column)) = bare_grid_value(text) {
+        return Err(SweepError::Syntax {
+            file: file.to_path_buf(),
+            line,
+            column,
+            message: format!(
+                "Grid values: `{word}` is a bare word, which RON reads as null here; write enum values in \
+                 quotes: \"{word}\" (e.g. values: [\"Mode1\", \"Mode2\"])"
+            ),
+        });
+    }
+    Ok(sweep)
 }
 
-/// The base scenario of a sweep file, found next to it or in `scenarios/`.
-fn base_path(file: &Path, sweep: &SweepFile) -> PathBuf {
-    let next_to = file.parent().unwrap_or(Path::new("")).join(&sweep.base);
-    if next_to.exists() { next_to } else { Path::new("scenarios").join(&sweep.base) }
+/// The first bare word (an identifier that is not a field name, a struct name, `true`,
+/// `false`, `None`, `Some`, `inf` or `NaN`) inside a `values: [...]` list: (word, line,
+/// column), both from 1.
+fn bare_grid_value(text: &str) -> Option<(String, usize, usize)> {
+    #[derive(PartialEq)]
+    enum Token<'a> {
+        Word(&'a str),
+        Punct(char),
+        Other,
+    }
+    // the tokens with their places, strings and comments skipped
+    let mut tokens: Vec<(Token, usize, usize)> = Vec::new();
+    let (mut line, mut column) = (1, 1);
+    let mut chars = text.char_indices().peekable();
+    let advance = |c: char, line: &mut usize, column: &mut usize| {
+        if c == '\n' {
+            *line += 1;
+            *column = 1;
+        } else {
+            *column += 1;
+        }
+    };
+    while let Some((i, c)) = chars.next() {
+        let (at_line, at_column) = (line, column);
+        advance(c, &mut line, &mut column);
+        match c {
+            '/' if chars.peek().is_some_and(|(_, n)| *n == '/') => {
+                for (_, n) in chars.by_ref() {
+                    advance(n, &mut line, &mut column);
+                    if n == '\n' {
+                        break;
+                    }
+                }
+            }
+            '/' if chars.peek().is_some_and(|(_, n)| *n == '*') => {
+                let mut last = ' ';
+                for (_, n) in chars.by_ref() {
+                    advance(n, &mut line, &mut column);
+                    if last == '*' && n == '/' {
+                        break;
+                    }
+                    last = n;
+                }
+            }
+            '"' => {
+                let mut escaped = false;
+                for (_, n) in chars.by_ref() {
+                    advance(n, &mut line, &mut column);
+                    if !escaped && n == '"' {
+                        break;
+                    }
+                    escaped = !escaped && n == '\\';
+                }
+                tokens.push((Token::Other, at_line, at_column));
+            }
+            c if c.is_alphabetic() || c == '_' => {
+                let mut end = i + c.len_utf8();
+                while let Some(&(j, n)) = chars.peek() {
+                    if !(n.is_alphanumeric() || n == '_') {
+                        break;
+                    }
+                    end = j + n.len_utf8();
+                    advance(n, &mut line, &mut column);
+                    chars.next();
+                }
+                tokens.push((Token::Word(&text[i..end]), at_line, at_column));
+            }
+            '[' | ']' | '(' | ')' | '{' | '}' | ':' | ',' => tokens.push((Token::Punct(c), at_line, at_column)),
+            c if c.is_whitespace() => {}
+            _ => tokens.push((Token::Other, at_line, at_column)),
+        }
+    }
+    // the words inside each `values: [...]`
+    let mut k = 0;
+    while k + 2 < tokens.len() {
+        let opens = tokens[k].0 == Token::Word("values")
+            && tokens[k + 1].0 == Token::Punct(':')
+            && tokens[k + 2].0 == Token::Punct('[');
+        if !opens {
+            k += 1;
+            continue;
+        }
+        let mut depth = 0;
+        k += 2;
+        while k < tokens.len() {
+            match tokens[k].0 {
+                Token::Punct('[' | '(' | '{') => depth += 1,
+                Token::Punct(']' | ')' | '}') => {
+                    depth -= 1;
+                    if depth == 0 {
+                        break;
+                    }
+                }
+                Token::Word(word) => {
+                    let next = tokens.get(k + 1).map(|t| &t.0);
+                    let named = matches!(next, Some(Token::Punct(':' | '(')));
+                    let literal = ["true", "false", "None", "Some", "inf", "NaN"].contains(&word);
+                    if !named && !literal {
+                        return Some((word.to_string(), tokens[k].1, tokens[k].2));
+                    }
+                }
+                _ => {}
+            }
+            k += 1;
+        }
+    }
+    None
+}
+
+/// Whether RON text is a sweep file: it reads as one, or (with a mistake in it) opens with
+/// the struct name `Sweep`, as every shipped sweep file does.
+pub fn is_sweep_file(text: &str) -> bool {
+    let mut rest = text;
+    // skip white space and comments
+    loop {
+        rest = rest.trim_start();
+        if let Some(line) = rest.strip_prefix("//") {
+            rest = line.split_once('\n').map_or("", |(_, after)| after);
+        } else if let Some(block) = rest.strip_prefix("/*") {
+            rest = block.split_once("*/").map_or("", |(_, after)| after);
+        } else {
+            break;
+        }
+    }
+    let opens_as_sweep = rest.strip_prefix("Sweep").is_some_and(|after| after.trim_start().starts_with('('));
+    opens_as_sweep || parse(text, Path::new("")).is_ok()
+}
+
+/// The base scenario of a sweep file: next to it, then as `shipped::find` looks (as
+/// given, in `scenarios/`, among the shipped files).
+fn base_source(source: &Source, sweep: &SweepFile) -> Result<Source, SweepError> {
+    crate::shipped::find_beside(&sweep.base, Some(source))
+        .map_err(|e| SweepError::Invalid { file: source.shown(), problem: format!("base: {e}") })
 }
 
 /// What planning produced.
@@ -242,13 +391,24 @@ pub struct Planned {
 
 /// Expands a sweep file into runs, checking every run against the scenario's schema.
 pub fn expand_file(file: &Path) -> Result<(Planned, Scenario, String), SweepError> {
-    expand(&read(file)?, file)
+    expand_source(&Source::File(file.to_path_buf()))
+}
+
+/// Expands a sweep file from disk or the shipped files.
+pub fn expand_source(source: &Source) -> Result<(Planned, Scenario, String), SweepError> {
+    expand_from(&read_source(source)?, source)
 }
 
 /// Expands a parsed sweep; `file` locates its base and names it in messages.
 pub fn expand(sweep: &SweepFile, file: &Path) -> Result<(Planned, Scenario, String), SweepError> {
-    let base_file = base_path(file, sweep);
-    let base = Scenario::load(&base_file, &sweep.set).map_err(Box::new)?;
+    expand_from(sweep, &Source::File(file.to_path_buf()))
+}
+
+/// Expands a parsed sweep; `source` locates its base and names it in messages.
+pub fn expand_from(sweep: &SweepFile, source: &Source) -> Result<(Planned, Scenario, String), SweepError> {
+    let shown = source.shown();
+    let file = shown.as_path();
+    let base = Scenario::load_source(&base_source(source, sweep)?, &sweep.set).map_err(Box::new)?;
     let urdf_text = match &base.scenario.robot.urdf {
         Some(path) => std::fs::read_to_string(path).map_err(|source| SweepError::Io { file: path.clone(), source })?,
         None => BUILT_IN_URDF.to_string(),
@@ -313,10 +473,7 @@ pub fn expand(sweep: &SweepFile, file: &Path) -> Result<(Planned, Scenario, Stri
             program_hash: program.clone(),
         });
     }
-    let name = sweep
-        .name
-        .clone()
-        .unwrap_or_else(|| file.file_stem().map_or("sweep".into(), |s| s.to_string_lossy().into_owned()));
+    let name = sweep.name.clone().unwrap_or_else(|| source.stem().unwrap_or_else(|| "sweep".into()));
     let base_text = base_text(&base_scenario, file)?;
     let info = PlanInfo {
         base_hash: Some(content_hash(base_text.as_bytes())),
@@ -375,7 +532,14 @@ pub fn scenario_hash(scenario: &Scenario) -> String {
 /// Plans a sweep file into `dir`. A folder that already holds a different sweep is
 /// refused; the same sweep planned again leaves it (and its results) as they are.
 pub fn plan(file: &Path, dir: &Path) -> Result<Planned, SweepError> {
-    let (planned, base, urdf) = expand_file(file)?;
+    plan_source(&Source::File(file.to_path_buf()), dir)
+}
+
+/// As [`plan`], for a sweep file from disk or the shipped files.
+pub fn plan_source(source: &Source, dir: &Path) -> Result<Planned, SweepError> {
+    let file = source.shown();
+    let file = file.as_path();
+    let (planned, base, urdf) = expand_source(source)?;
     let folder = SweepDir::new(dir);
     let manifest: String =
         planned.entries.iter().map(|e| serde_json::to_string(e).expect("a manifest entry serialises") + "\n").collect();
@@ -439,6 +603,30 @@ mod tests {
         let v: Vec<f64> = log.rows.iter().map(|r| r[0].as_f64().unwrap()).collect();
         assert_eq!((v[0], v[2]), (0.01, 1.0));
         assert!((v[1] - 0.1).abs() < 1e-15);
+    }
+
+    #[test]
+    fn a_bare_word_among_grid_values_is_placed_and_told_to_be_quoted() {
+        let text = "// modes\nSweep(\n    base: \"mode2.ron\",\n    vary: [\n        Grid(path: \"mode\", values: [Mode1, Mode2]),\n    ],\n)\n";
+        let message = parse(text, Path::new("s.ron")).unwrap_err().to_string();
+        assert!(message.starts_with("s.ron:5:37: Grid values: `Mode1` is a bare word"), "{message}");
+        assert!(message.contains("\"Mode1\""), "the fix is shown: {message}");
+        // quoted words, field and struct names, literals and words in strings or comments are not bare
+        let fine = "Sweep(base: \"mode2.ron\", vary: [Grid(path: \"mode\", values: [\"Mode1\", /* Mode2 */ \"Mode2\"]), \
+                    Grid(path: \"laneway\", values: [None, Some((width: 12.0)), (face: 6.5)]), \
+                    Grid(path: \"trajectory.paper_virtual_link\", values: [true, false])])";
+        assert!(parse(fine, Path::new("s.ron")).is_ok(), "{:?}", parse(fine, Path::new("s.ron")).err());
+    }
+
+    #[test]
+    fn a_sweep_file_is_told_from_a_scenario_even_with_a_mistake_in_it() {
+        assert!(is_sweep_file("// a sweep\nSweep(base: \"mode2.ron\", vary: [])"));
+        assert!(is_sweep_file(
+            "/* a sweep */ Sweep (base: \"mode2.ron\", vary: [Grid(path: \"mode\", values: [Mode1])])"
+        ));
+        assert!(is_sweep_file("(base: \"mode2.ron\", vary: [])"), "an unnamed struct that reads as a sweep");
+        assert!(!is_sweep_file("(name: \"mode2\", mode: Mode2)"), "a scenario");
+        assert!(!is_sweep_file("Sweeping(base: 1)"), "another name");
     }
 
     #[test]

@@ -50,7 +50,7 @@ fn the_shipped_large_section_scenario_is_what_the_planner_writes() {
     let shipped = std::fs::read_to_string(repo_path("scenarios/plan_5p2x4.ron")).unwrap();
     assert_eq!(
         plan.scenario_text, shipped,
-        "regenerate with: dacr plan --section 5.2x4 --out scenarios/plan_5p2x4.ron"
+        "regenerate with: dacr plan --section 5.2x4 --out scenarios/plan_5p2x4.ron --force"
     );
 }
 

@@ -38,9 +38,20 @@ pub struct PlanArgs {
     /// The scenario whose robot, rates, controller and clearances the plan uses (default: the built-in defaults).
     #[arg(long)]
     pub scenario: Option<PathBuf>,
-    /// The scenario file to write (default: plan_<W>x<H>.ron, the decimal point as p).
+    /// The scenario file to write (default: plan_<W>x<H>.ron, or plan_<W>x<H>_arch<RISE>.ron for an arched section, in the current folder, each decimal point as p); an existing file is kept unless --force.
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Replace the --out file if it exists (default: refuse).
+    #[arg(long)]
+    pub force: bool,
+}
+
+/// The default file of a plan: `plan_5p2x4.ron`, `plan_5p2x4_arch1p5.ron` (every input
+/// that shapes the section is in the name, so plans of two sections never share one).
+fn default_name(width: f64, height: f64, arch_rise: f64) -> PathBuf {
+    let part = |v: f64| format!("{v}").replace('.', "p").replace('-', "m");
+    let arch = if arch_rise > 0.0 { format!("_arch{}", part(arch_rise)) } else { String::new() };
+    PathBuf::from(format!("plan_{}x{}{arch}.ron", part(width), part(height)))
 }
 
 /// "5.2x4" ⇒ (5.2, 4.0).
@@ -75,10 +86,15 @@ pub fn run(args: &PlanArgs) -> Result<ExitCode> {
     if !(0.0..=180.0).contains(&args.max_lift_angle) {
         bail!("--max-lift-angle {}: give 0 to 180 degrees", args.max_lift_angle);
     }
-    let target = args.out.clone().unwrap_or_else(|| {
-        let name = |v: f64| format!("{v}").replace('.', "p");
-        PathBuf::from(format!("plan_{}x{}.ron", name(width), name(height)))
-    });
+    let target = args.out.clone().unwrap_or_else(|| default_name(width, height, spec.arch_rise));
+    // refused before the planning, so nothing is lost and no time spent
+    if std::fs::symlink_metadata(&target).is_ok() && !args.force {
+        bail!(
+            "{}: the file exists; give --force to replace it, or --out another file{}",
+            target.display(),
+            if args.out.is_none() { " (the default name holds the section's width, height and arch rise)" } else { "" }
+        );
+    }
     let plan = plan(&base, &robot, &spec, &target)?;
     dacr::io::output::write_file(&target, plan.scenario_text.as_bytes()).context("cannot write the scenario")?;
 
@@ -123,4 +139,30 @@ pub fn run(args: &PlanArgs) -> Result<ExitCode> {
         target.display()
     );
     Ok(ExitCode::SUCCESS)
+}
+
+#[cfg(test)]
+mod tests {
+    use std::path::Path;
+
+    use super::*;
+
+    #[test]
+    fn the_default_name_holds_the_width_the_height_and_an_arch_rise() {
+        for (width, height, arch, name) in [
+            (5.2, 4.0, 0.0, "plan_5p2x4.ron"),
+            (5.2, 4.0, 1.5, "plan_5p2x4_arch1p5.ron"),
+            (6.0, 4.25, 2.0, "plan_6x4p25_arch2.ron"),
+        ] {
+            assert_eq!(default_name(width, height, arch), Path::new(name), "{width} x {height}, arch {arch}");
+        }
+    }
+
+    #[test]
+    fn a_section_is_read_as_width_x_height() {
+        assert_eq!(parse_section("5.2x4").unwrap(), (5.2, 4.0));
+        assert_eq!(parse_section("6X4.5").unwrap(), (6.0, 4.5));
+        let message = parse_section("5.2 by 4").unwrap_err().to_string();
+        assert!(message.contains("WIDTHxHEIGHT"), "{message}");
+    }
 }

@@ -1,0 +1,56 @@
+//! `dacr plan` as a user meets it: the file it writes by default, and a file already
+//! there, which it keeps unless told to replace it.
+
+mod common;
+
+use std::path::Path;
+use std::process::Output;
+
+use common::scratch;
+
+fn plan_in(folder: &Path, args: &[&str]) -> Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_dacr"))
+        .arg("plan")
+        .args(args)
+        .current_dir(folder)
+        .output()
+        .expect("the dacr binary runs")
+}
+
+#[test]
+fn a_rectangular_and_an_arched_plan_of_one_size_get_files_of_their_own() {
+    let folder = scratch("plan-names");
+    std::fs::create_dir_all(&folder).unwrap();
+    for (args, file) in [
+        (&["--section", "5.2x4"][..], "plan_5p2x4.ron"),
+        (&["--section", "5.2x4", "--arch", "1.5"], "plan_5p2x4_arch1p5.ron"),
+    ] {
+        let out = plan_in(&folder, args);
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        assert!(out.status.success(), "{args:?}: {stdout}{}", String::from_utf8_lossy(&out.stderr));
+        assert!(stdout.trim_end().ends_with(&format!("-> {file}")), "{args:?} says where it wrote: {stdout}");
+        assert!(folder.join(file).is_file(), "{args:?} writes {file}");
+    }
+    let rectangular = std::fs::read_to_string(folder.join("plan_5p2x4.ron")).unwrap();
+    assert!(rectangular.contains("rectangular section"), "the rectangular plan was not overwritten by the arched one");
+    let _ = std::fs::remove_dir_all(&folder);
+}
+
+#[test]
+fn an_existing_file_is_kept_unless_force_is_given() {
+    let folder = scratch("plan-force");
+    std::fs::create_dir_all(&folder).unwrap();
+    let mine = folder.join("plan_5p2x4.ron");
+    std::fs::write(&mine, "// my edited plan\n").unwrap();
+    for args in [&["--section", "5.2x4"][..], &["--section", "5.2x4", "--out", "plan_5p2x4.ron"]] {
+        let out = plan_in(&folder, args);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
+        assert!(stderr.contains("plan_5p2x4.ron: the file exists") && stderr.contains("--force"), "{args:?}: {stderr}");
+        assert_eq!(std::fs::read_to_string(&mine).unwrap(), "// my edited plan\n", "{args:?} kept the file");
+    }
+    let out = plan_in(&folder, &["--section", "5.2x4", "--force"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(std::fs::read_to_string(&mine).unwrap().contains("joint_limits"), "--force replaced it with the plan");
+    let _ = std::fs::remove_dir_all(&folder);
+}

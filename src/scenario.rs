@@ -94,8 +94,10 @@ pub struct RobotSpec {
     /// The right cutter-head link (default: `right_cutter`).
     pub right_tip: String,
     /// Position limits that replace the URDF's, by joint name, m or rad (default: none).
-    /// A bound left out is lifted: `"left_yaw": ()` frees the joint entirely, as the
-    /// paper does for some tests.
+    /// A bound given replaces the URDF's, a bound left out keeps it, a bound given as
+    /// `None` is lifted: `"left_boom": (upper: 5.2)` keeps the URDF's lower limit,
+    /// `"left_boom": (lower: None, upper: 5.2)` lifts it, and `"left_yaw": ()` (no bound
+    /// named) frees the joint entirely, as the paper does for some tests.
     pub joint_limits: BTreeMap<String, RangeSpec>,
 }
 
@@ -112,12 +114,80 @@ impl Default for RobotSpec {
     }
 }
 
-/// A closed interval; a bound that is `None` is absent (unbounded).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
+/// The position limits of one joint in `robot.joint_limits`, m or rad.
+///
+/// In a file (and `--set`): a number replaces the URDF's bound, a bound left out keeps
+/// it, `None` lifts it; an entry naming no bound, `()`, lifts both (the joint is free).
+/// Here: `None` keeps the URDF's bound and ±∞ is a lifted one, as the robot holds it.
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RangeSpec {
     pub lower: Option<f64>,
     pub upper: Option<f64>,
+}
+
+impl RangeSpec {
+    /// Both bounds lifted: `()` in a file.
+    pub const FREE: RangeSpec = RangeSpec { lower: Some(f64::NEG_INFINITY), upper: Some(f64::INFINITY) };
+
+    /// The limits over the URDF's `(lower, upper)`: each kept where this leaves it.
+    pub fn over(&self, urdf: (f64, f64)) -> (f64, f64) {
+        (self.lower.unwrap_or(urdf.0), self.upper.unwrap_or(urdf.1))
+    }
+}
+
+impl Default for RangeSpec {
+    /// `()`: the joint free.
+    fn default() -> Self {
+        RangeSpec::FREE
+    }
+}
+
+/// A `RangeSpec` as written: each bound absent (`None` here), `None` (`Some(None)`) or a
+/// number.
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields, rename = "RangeSpec")]
+struct WrittenRange {
+    #[serde(default, deserialize_with = "written_bound", serialize_with = "write_bound")]
+    #[serde(skip_serializing_if = "Option::is_none")]
+    lower: Option<Option<f64>>,
+    #[serde(default, deserialize_with = "written_bound", serialize_with = "write_bound")]
+    #[serde(skip_serializing_if = "Option::is_none")]
+    upper: Option<Option<f64>>,
+}
+
+/// A bound that is there: `None` (lifted) or a finite number.
+fn written_bound<'de, D: serde::Deserializer<'de>>(deserializer: D) -> Result<Option<Option<f64>>, D::Error> {
+    let bound = Option::<f64>::deserialize(deserializer)?;
+    if let Some(v) = bound
+        && !v.is_finite()
+    {
+        return Err(serde::de::Error::custom(format!(
+            "{v} is not a finite number; write None to lift the bound, or leave it out to keep the URDF's"
+        )));
+    }
+    Ok(Some(bound))
+}
+
+fn write_bound<S: serde::Serializer>(bound: &Option<Option<f64>>, serializer: S) -> Result<S::Ok, S::Error> {
+    bound.flatten().serialize(serializer)
+}
+
+impl<'de> Deserialize<'de> for RangeSpec {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        let written = WrittenRange::deserialize(deserializer)?;
+        let bound = |b: Option<Option<f64>>, lifted: f64| b.map(|v| v.unwrap_or(lifted));
+        Ok(match (written.lower, written.upper) {
+            (None, None) => RangeSpec::FREE,
+            (lower, upper) => RangeSpec { lower: bound(lower, f64::NEG_INFINITY), upper: bound(upper, f64::INFINITY) },
+        })
+    }
+}
+
+impl Serialize for RangeSpec {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        let bound = |b: Option<f64>| b.map(|v| v.is_finite().then_some(v));
+        WrittenRange { lower: bound(self.lower), upper: bound(self.upper) }.serialize(serializer)
+    }
 }
 
 /// The two working modes of the paper (Sec. 5).
@@ -635,8 +705,19 @@ pub fn load_robot(source: &ScenarioFile) -> Result<(Robot, String), ScenarioErro
         None => (BUILT_IN_URDF.to_string(), PathBuf::from(BUILT_IN_URDF_NAME)),
     };
     let robot = Robot::from_urdf_str(&urdf_text, &urdf_path, &names).map_err(robot_error)?;
-    let overrides: Vec<(String, Option<f64>, Option<f64>)> =
-        spec.joint_limits.iter().map(|(name, r)| (name.clone(), r.lower, r.upper)).collect();
+    // each bound given replaces the URDF's, one left out keeps it (±∞: lifted)
+    let overrides: Vec<(String, Option<f64>, Option<f64>)> = spec
+        .joint_limits
+        .iter()
+        .map(|(name, range)| match robot.dof_index(name) {
+            Some(d) => {
+                let (lower, upper) = range.over((robot.dofs[d].limits.lower, robot.dofs[d].limits.upper));
+                (name.clone(), Some(lower), Some(upper))
+            }
+            // not a joint: the robot names the ones there are
+            None => (name.clone(), range.lower, range.upper),
+        })
+        .collect();
     let robot = robot.with_position_limits(&overrides).map_err(|e| ScenarioError::Invalid {
         file: file.clone(),
         field: "robot.joint_limits".into(),
@@ -697,7 +778,7 @@ mod tests {
     #[test]
     fn an_empty_struct_in_an_override_is_every_field_at_its_default_as_in_a_file() {
         let s = Scenario::default().with_overrides(&["robot.joint_limits={\"right_yaw\": ()}".into()]).unwrap();
-        assert_eq!(s.robot.joint_limits["right_yaw"], RangeSpec { lower: None, upper: None });
+        assert_eq!(s.robot.joint_limits["right_yaw"], RangeSpec::FREE);
         let s = Scenario::default().with_overrides(&["laneway=()".into()]).unwrap();
         assert_eq!(s.laneway, Some(LanewaySpec::default()));
     }
@@ -711,7 +792,7 @@ mod tests {
             ])
             .unwrap();
         assert_eq!(s.robot.joint_limits["left_boom"], RangeSpec { lower: Some(4.0), upper: Some(5.0) });
-        assert_eq!(s.robot.joint_limits["right_boom"], RangeSpec { lower: None, upper: Some(5.2) });
+        assert_eq!(s.robot.joint_limits["right_boom"], RangeSpec { lower: None, upper: Some(5.2) }, "lower kept");
         // beside a joint whose name reads like an enum variant
         let s = Scenario::default()
             .with_overrides(&[
@@ -723,6 +804,70 @@ mod tests {
         let (_, reason) =
             Scenario::default().with_overrides(&["robot.joint_limits.left_boom.uper=5.2".into()]).unwrap_err();
         assert!(reason.contains("uper"), "{reason}");
+    }
+
+    /// The robot of a scenario text with overrides: (lower, upper) of each named joint.
+    fn limits(text: &str, overrides: &[&str], joints: &[&str]) -> Vec<(f64, f64)> {
+        let overrides: Vec<String> = overrides.iter().map(|o| o.to_string()).collect();
+        let file = Scenario::from_ron_str(text, Path::new("test.ron"), &overrides).unwrap();
+        let (robot, _) = load_robot(&file).unwrap();
+        joints.iter().map(|j| robot.dofs[robot.dof_index(j).unwrap()].limits).map(|l| (l.lower, l.upper)).collect()
+    }
+
+    #[test]
+    fn one_bound_given_keeps_the_urdfs_other_and_none_lifts_it() {
+        // urdf/dacr.urdf: left_boom [4.08, 4.88] m, left_yaw [-pi/2, 0] rad, left_pitch [0, 1.0471975511965976] rad
+        let inf = f64::INFINITY;
+        let text = r#"(robot: (joint_limits: {"left_boom": (upper: 5.2), "left_yaw": (lower: -2.0), "right_boom": (lower: None, upper: 5.0), "right_yaw": ()}))"#;
+        let cases = [
+            ("left_boom", (4.08, 5.2), "upper given: the URDF's lower kept"),
+            ("left_yaw", (-2.0, 0.0), "lower given: the URDF's upper kept"),
+            ("right_boom", (-inf, 5.0), "lower None: lifted"),
+            ("right_yaw", (-inf, inf), "(): the joint free"),
+            ("left_pitch", (0.0, 1.0471975511965976), "no entry: the URDF's"),
+        ];
+        let names: Vec<&str> = cases.iter().map(|c| c.0).collect();
+        for ((joint, expected, case), got) in cases.iter().zip(limits(text, &[], &names)) {
+            assert_eq!(got, *expected, "{joint}: {case}");
+        }
+        // the README's --set, one bound at a time, either bound
+        let got = limits(
+            "()",
+            &[
+                "robot.joint_limits.left_boom.upper=5.2",
+                "robot.joint_limits.right_boom.lower=4.0",
+                "robot.joint_limits.left_yaw.lower=None",
+            ],
+            &["left_boom", "right_boom", "left_yaw"],
+        );
+        assert_eq!(got[0], (4.08, 5.2), "--set upper keeps the URDF's lower");
+        assert_eq!(got[1], (4.0, 4.88), "--set lower keeps the URDF's upper");
+        assert_eq!(got[2], (-inf, 0.0), "--set lower=None lifts it and keeps the upper");
+        // a bound set on a freed joint leaves the other lifted
+        let got = limits(
+            r#"(robot: (joint_limits: {"left_yaw": ()}))"#,
+            &["robot.joint_limits.left_yaw.upper=0.5"],
+            &["left_yaw"],
+        );
+        assert_eq!(got[0], (-inf, 0.5), "a freed joint stays free on the side not set");
+    }
+
+    #[test]
+    fn joint_limits_read_back_from_what_they_write() {
+        let text = r#"(robot: (joint_limits: {"a": (upper: 5.2), "b": (lower: None, upper: 1.0), "c": (), "d": (lower: 0.5, upper: 0.7)}))"#;
+        let s = parse(text).unwrap();
+        let written = ron::to_string(&s).unwrap();
+        let back = Scenario::from_ron_str(&written, Path::new("test.ron"), &[]).unwrap().scenario;
+        assert_eq!(back.robot.joint_limits, s.robot.joint_limits, "RON: {written}");
+        let json = serde_json::to_value(&s).unwrap();
+        assert_eq!(
+            json["robot"]["joint_limits"]["a"],
+            serde_json::json!({"upper": 5.2}),
+            "a kept bound is not written"
+        );
+        assert_eq!(json["robot"]["joint_limits"]["c"], serde_json::json!({"lower": null, "upper": null}), "free");
+        let back: Scenario = serde_json::from_value(json).unwrap();
+        assert_eq!(back.robot.joint_limits, s.robot.joint_limits, "JSON");
     }
 
     #[test]

@@ -670,7 +670,7 @@ mod tests {
                 && message.contains("joint_limits"),
             "{message}"
         );
-        let lifted = "(robot: (joint_limits: {\"left_boom\": (lower: 4.0)}), trajectory: JointPoints(points: [[0.0, 0.5, 4.5, 0.0, 0.5, 4.5], [0.0, 0.5, 5.0, 0.0, 0.5, 4.5]], segment_steps: [10]))";
+        let lifted = "(robot: (joint_limits: {\"left_boom\": (lower: 4.0, upper: None)}), trajectory: JointPoints(points: [[0.0, 0.5, 4.5, 0.0, 0.5, 4.5], [0.0, 0.5, 5.0, 0.0, 0.5, 4.5]], segment_steps: [10]))";
         let model = build(lifted).unwrap();
         assert_eq!(model.control_steps, 10);
     }

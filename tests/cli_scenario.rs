@@ -41,6 +41,7 @@ fn mode2_runs_from_the_scenarios_folder_and_writes_every_output() {
         assert!(summary.get(key).is_some(), "summary.json lacks `{key}`");
     }
     assert_eq!(summary["mode"], "mode2");
+    assert_eq!(summary["overrides"], serde_json::json!([]), "the file as it is");
     assert_eq!(summary["paper"]["relative_error_after_convergence_m"], 0.01837);
     let csv = std::fs::read_to_string(out.join("timeseries.csv")).unwrap();
     assert_eq!(csv.lines().count(), 461, "a header and one row a control step");
@@ -63,9 +64,15 @@ fn set_overrides_a_field_and_the_summary_shows_it() {
         "--quiet",
     ]);
     assert!(result.status.success(), "{}", String::from_utf8_lossy(&result.stderr));
+    let stdout = String::from_utf8_lossy(&result.stdout);
+    assert!(
+        stdout.starts_with("mode2 --set mode=Mode1 --set duration=5.0: completed 50 control steps"),
+        "the line says what ran, not plain mode2: {stdout}"
+    );
     let summary: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["mode"], "mode1");
     assert_eq!(summary["control_steps"], 50);
+    assert_eq!(summary["overrides"], serde_json::json!(["mode=Mode1", "duration=5.0"]), "summary.json says so too");
     let _ = std::fs::remove_dir_all(&out);
 }
 

@@ -56,6 +56,18 @@ pub(crate) fn load(name: &Path, set: &[String], command: &str) -> Result<Scenari
     })
 }
 
+/// A run as the outcome line names it: `mode2`, or `mode2 --set mode=Mode1` with the
+/// overrides as they could be typed again (quoted where a shell would split them).
+fn shown_run(name: &str, overrides: &[String]) -> String {
+    let mut shown = name.to_string();
+    for item in overrides {
+        let plain = item.chars().all(|c| c.is_ascii_alphanumeric() || "_.,=+-:/".contains(c));
+        let item = if plain { item.clone() } else { format!("'{}'", item.replace('\'', r"'\''")) };
+        shown.push_str(&format!(" --set {item}"));
+    }
+    shown
+}
+
 /// Wall-clock times of one `dacr scenario` run (timing.json; never in summary.json).
 #[derive(serde::Serialize)]
 struct Timing {
@@ -73,6 +85,8 @@ pub fn run(args: &ScenarioArgs) -> Result<ExitCode> {
     let target = args.out.clone().unwrap_or_else(|| model.output.clone());
     let staging = Staging::prepare(&target, dacr::sim::outputs::expected_size(&model))?;
     let loaded = start.elapsed().as_secs_f64();
+    // what runs: the scenario's name and the overrides that changed it
+    let what = shown_run(&model.name, &args.set);
 
     // simulate, with a progress bar on a terminal
     let bar = (!args.quiet && std::io::stdout().is_terminal()).then(|| {
@@ -85,7 +99,7 @@ pub fn run(args: &ScenarioArgs) -> Result<ExitCode> {
                 .expect("a valid template")
                 .progress_chars("=> "),
         );
-        bar.set_prefix(model.name.clone());
+        bar.set_prefix(what.clone());
         bar
     });
     let simulate_start = Instant::now();
@@ -103,7 +117,7 @@ pub fn run(args: &ScenarioArgs) -> Result<ExitCode> {
 
     // outputs, swapped in whole
     let write_start = Instant::now();
-    let summary = Summary::of(&model, &run);
+    let summary = Summary::of(&model, &run).with_overrides(&args.set);
     if let Err(e) = dacr::sim::outputs::write(&model, &run, &summary, &staging) {
         staging.abandon();
         return Err(e.into());
@@ -141,8 +155,7 @@ pub fn run(args: &ScenarioArgs) -> Result<ExitCode> {
     match &run.outcome {
         Outcome::Completed => {
             say!(
-                "{}: completed {} control steps ({:.1} s simulated, {} physics steps) in {:.3} s; {converged}{tail}{clearances} -> {}",
-                model.name,
+                "{what}: completed {} control steps ({:.1} s simulated, {} physics steps) in {:.3} s; {converged}{tail}{clearances} -> {}",
                 summary.control_steps,
                 summary.sim_time_s,
                 summary.physics_steps,
@@ -158,12 +171,26 @@ pub fn run(args: &ScenarioArgs) -> Result<ExitCode> {
         }
         Outcome::Failed { step, t, cause } => {
             say!(
-                "{}: FAILED at control step {step} (t = {t:.2} s): {cause}; the {} samples before it are in {}",
-                model.name,
+                "{what}: FAILED at control step {step} (t = {t:.2} s): {cause}; the {} samples before it are in {}",
                 run.samples.len(),
                 out.display()
             );
             Ok(ExitCode::from(1))
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_outcome_line_names_the_run_with_its_overrides_as_they_could_be_typed_again() {
+        assert_eq!(shown_run("mode2", &[]), "mode2");
+        let overrides = ["mode=Mode1".to_string(), "laneway=(width: 12.0)".to_string(), "name=it's".to_string()];
+        assert_eq!(
+            shown_run("mode2", &overrides),
+            r"mode2 --set mode=Mode1 --set 'laneway=(width: 12.0)' --set 'name=it'\''s'"
+        );
     }
 }

@@ -8,7 +8,7 @@ use crate::io::output::{ReportError, Staging};
 use crate::io::plot::{Panel, PlotError, Series, panels_svg, paths_3d_svg};
 use crate::sim::Run;
 use crate::sim::model::Model;
-use crate::sim::summary::{CONVERGENCE_THRESHOLD_M, Summary};
+use crate::sim::summary::{CONVERGENCE_THRESHOLD_M, Summary, on_step, step_time};
 
 /// Bytes a run's outputs take, roughly, for the disk check before it starts.
 pub fn expected_size(model: &Model) -> usize {
@@ -30,7 +30,8 @@ pub fn timeseries_csv(model: &Model, run: &Run) -> String {
     out.push_str(",min_singular_value,rate_scale");
     out.push_str(",head_left.x,head_left.y,head_left.z,head_right.x,head_right.y,head_right.z\n");
     for s in &run.samples {
-        let _ = write!(out, "{},{}", s.step, s.t);
+        // the time from the step index, without the float noise of k × period
+        let _ = write!(out, "{},{}", s.step, step_time(s.step, model.control_period));
         for values in [&s.q_desired, &s.q, &s.q_dot_command] {
             for v in values.iter() {
                 let _ = write!(out, ",{v}");
@@ -49,8 +50,9 @@ pub fn timeseries_csv(model: &Model, run: &Run) -> String {
     out
 }
 
-/// The monitor's episodes, one row each, by start time.
-pub fn events_csv(run: &Run) -> String {
+/// The monitor's episodes, one row each, by start time; times on the physics steps.
+pub fn events_csv(model: &Model, run: &Run) -> String {
+    let time = |t: f64| on_step(t, model.physics_step);
     let mut out = String::from(
         "start_s,end_s,kind,between,link_a,link_b_or_surface,signed_distance_m,at_s,point_a_x,point_a_y,point_a_z,point_b_x,point_b_y,point_b_z\n",
     );
@@ -62,13 +64,13 @@ pub fn events_csv(run: &Run) -> String {
         let _ = write!(
             out,
             "{},{},{},{between},{},{},{},{}",
-            e.start,
-            e.end,
+            time(e.start),
+            time(e.end),
             e.kind.name(),
             e.link,
             e.other,
             e.distance,
-            e.at
+            time(e.at)
         );
         for v in e.point.iter().chain(&e.other_point) {
             let _ = write!(out, ",{v}");
@@ -206,7 +208,7 @@ pub fn figures(model: &Model, run: &Run) -> Result<Vec<(String, String)>, PlotEr
 /// Writes the run's files into `staging`.
 pub fn write(model: &Model, run: &Run, summary: &Summary, staging: &Staging) -> Result<(), ReportError> {
     staging.write("timeseries.csv", timeseries_csv(model, run).as_bytes())?;
-    staging.write("events.csv", events_csv(run).as_bytes())?;
+    staging.write("events.csv", events_csv(model, run).as_bytes())?;
     for (name, svg) in figures(model, run)? {
         staging.write(&name, svg.as_bytes())?;
     }

@@ -60,10 +60,34 @@ pub struct Failure {
     pub cause: String,
 }
 
+/// The time of step `index` of a step of `step` s, as the decimal the step is a whole
+/// number of: 458 × 0.1 s is 45.8 s, not 45.800000000000004 (a step of no decimal: the
+/// product rounded to 1 ns).
+pub fn step_time(index: usize, step: f64) -> f64 {
+    let decimal = (0..=9).find(|&d| {
+        let units = step * 10f64.powi(d);
+        units >= 0.5 && (units - units.round()).abs() <= 1e-6
+    });
+    match decimal {
+        // an integer count of 10^-d s over 10^d: both exact, the quotient correctly rounded
+        Some(d) => (index as f64 * (step * 10f64.powi(d)).round()) / 10f64.powi(d),
+        None => (index as f64 * step * 1e9).round() / 1e9,
+    }
+}
+
+/// A time of the loop (a whole number of steps of `step` s, with the float noise of its
+/// sums) as [`step_time`] writes it.
+pub fn on_step(t: f64, step: f64) -> f64 {
+    step_time((t / step).round().max(0.0) as usize, step)
+}
+
 /// The figures of one run.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Summary {
     pub scenario: String,
+    /// The `--set PATH=VALUE` overrides the run was made with, in order (a sweep run:
+    /// its parameters); empty for the file as it is.
+    pub overrides: Vec<String>,
     /// "completed" or "failed".
     pub status: &'static str,
     pub failure: Option<Failure>,
@@ -166,11 +190,14 @@ impl Summary {
         let (status, failure) = match &run.outcome {
             Outcome::Completed => ("completed", None),
             Outcome::Failed { step, t, cause } => {
-                ("failed", Some(Failure { step: *step, t: *t, cause: cause.clone() }))
+                ("failed", Some(Failure { step: *step, t: on_step(*t, model.physics_step), cause: cause.clone() }))
             }
         };
+        // times of the physics, on its steps
+        let time = |t: f64| on_step(t, model.physics_step);
         Summary {
             scenario: model.name.clone(),
+            overrides: Vec::new(),
             status,
             failure,
             mode: match model.mode {
@@ -189,7 +216,7 @@ impl Summary {
             physics_step_s: model.physics_step,
             physics_steps: run.physics_steps,
             control_steps: samples.len(),
-            sim_time_s: run.physics_steps as f64 * model.physics_step,
+            sim_time_s: step_time(run.physics_steps, model.physics_step),
             convergence_threshold_m: CONVERGENCE_THRESHOLD_M,
             convergence_step,
             max_relative_error_after_convergence_m: convergence_step.and_then(|k| max_from(k, &|s| s.position_error)),
@@ -202,10 +229,10 @@ impl Summary {
             clearance_arm_arm_m: model.clearance.arm_arm,
             clearance_arm_wall_m: model.clearance.arm_wall,
             min_arm_arm_distance_m: m.min_arm_arm.as_ref().map(|c| c.distance),
-            min_arm_arm_time_s: m.min_arm_arm.as_ref().map(|c| c.t),
+            min_arm_arm_time_s: m.min_arm_arm.as_ref().map(|c| time(c.t)),
             min_arm_arm_pair: m.min_arm_arm.as_ref().map(|c| [c.link.clone(), c.other.clone()]),
             min_arm_wall_distance_m: m.min_arm_wall.as_ref().map(|c| c.distance),
-            min_arm_wall_time_s: m.min_arm_wall.as_ref().map(|c| c.t),
+            min_arm_wall_time_s: m.min_arm_wall.as_ref().map(|c| time(c.t)),
             min_arm_wall_pair: m.min_arm_wall.as_ref().map(|c| [c.link.clone(), c.other.clone()]),
             collision_count: m.count(EventKind::Collision),
             proximity_count: m.count(EventKind::Proximity),
@@ -217,7 +244,7 @@ impl Summary {
                 .map(|e| -e.distance)
                 .reduce(f64::max),
             first_collision: m.first_collision().map(|e| FirstCollision {
-                time_s: e.start,
+                time_s: time(e.start),
                 link: e.link.clone(),
                 other: e.other.clone(),
                 distance_m: e.distance,
@@ -227,6 +254,14 @@ impl Summary {
             monitor_sweeps: m.sweeps,
             paper: PaperFigures::table_3(),
         }
+    }
+}
+
+impl Summary {
+    /// This summary with the overrides its run was made with.
+    pub fn with_overrides(mut self, overrides: &[String]) -> Summary {
+        self.overrides = overrides.to_vec();
+        self
     }
 }
 
@@ -241,5 +276,31 @@ pub fn joint_labels(model: &Model) -> Vec<(usize, String)> {
         arm_dofs.into_iter().zip(["q2", "q3", "a3", "q5", "q6", "a6"]).map(|(d, l)| (d, l.to_string())).collect()
     } else {
         arm_dofs.into_iter().map(|d| (d, robot.dofs[d].name.clone())).collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_step_time_is_the_decimal_of_the_step_index() {
+        // the products carry float noise: 458 × 0.1 = 45.800000000000004, 4573 × 0.01 = 45.730000000000004
+        assert_ne!(458.0 * 0.1, 45.8);
+        for (index, step, text) in [
+            (458, 0.1, "45.8"),
+            (4573, 0.01, "45.73"),
+            (3, 0.1, "0.3"),
+            (7, 0.0025, "0.0175"),
+            (0, 0.01, "0"),
+            (460, 0.1, "46"),
+            (100_000_000, 0.01, "1000000"),
+            (3, 1.0 / 3.0, "1"),
+        ] {
+            assert_eq!(step_time(index, step).to_string(), text, "step {index} of {step} s");
+        }
+        // a time of the loop with its sums' noise lands on its step
+        let noisy = (0..4573).fold(0.0, |t, _| t + 0.01);
+        assert_eq!(on_step(noisy, 0.01).to_string(), "45.73", "{noisy}");
     }
 }

@@ -94,6 +94,18 @@ pub fn scenario_of(base: &Scenario, entry: &ManifestEntry) -> Result<Scenario, S
     Ok(scenario)
 }
 
+/// A run's parameters as the `--set PATH=VALUE` overrides that make the run from its base.
+pub fn overrides_of(entry: &ManifestEntry) -> Vec<String> {
+    entry
+        .parameters
+        .iter()
+        .map(|(path, value)| match value {
+            serde_json::Value::String(word) => format!("{path}={word}"),
+            other => format!("{path}={other}"),
+        })
+        .collect()
+}
+
 fn execute(dir: &SweepDir, base: &Scenario, entry: &ManifestEntry, program: &str) -> Outcomes {
     let record = |status: &str, reason: Option<String>| RunRecord {
         id: entry.id.clone(),
@@ -116,10 +128,10 @@ fn execute(dir: &SweepDir, base: &Scenario, entry: &ManifestEntry, program: &str
             ));
         }
         let run = crate::sim::run(&model, &mut |_| {});
-        let summary = Summary::of(&model, &run);
+        let summary = Summary::of(&model, &run).with_overrides(&overrides_of(entry));
         Ok::<_, String>((
             summary,
-            crate::sim::outputs::events_csv(&run),
+            crate::sim::outputs::events_csv(&model, &run),
             crate::sim::outputs::timeseries_csv(&model, &run),
             run.outcome,
         ))

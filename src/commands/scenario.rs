@@ -17,17 +17,17 @@ use dacr::sim::summary::Summary;
 pub struct ScenarioArgs {
     /// The scenario file (RON): the path as given, else scenarios/FILE in the current folder, else a shipped scenario of that name built into dacr.
     pub file: PathBuf,
-    /// Override a field by its dotted path, e.g. --set controller.damping=0.1 (repeatable).
+    /// Override a field by its dotted path, e.g. --set controller.damping=0.1, applied in order (repeatable; default: none).
     #[arg(long = "set", value_name = "PATH=VALUE")]
     pub set: Vec<String>,
-    /// Output folder (default: the scenario's `output`, else out/<name>).
-    #[arg(long)]
+    /// Output folder (default: the scenario's `output`, else out/<name> in the current folder).
+    #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
     /// No progress bar, only the outcome line.
     #[arg(long)]
     pub quiet: bool,
     /// Exit with status 3 if the run has an event of this kind (`proximity` also fails on
-    /// collisions).
+    /// collisions) (default: none, events do not change the exit status).
     #[arg(long, value_enum)]
     pub fail_on: Option<FailOn>,
 }

@@ -17,36 +17,42 @@ use dacr::sweep::run::Shard;
 pub struct SweepArgs {
     #[command(subcommand)]
     pub action: Option<SweepAction>,
-    /// The sweep file (RON) to plan, run and merge here.
+    /// The sweep file (RON) to plan, run and merge here, found as for `sweep plan` (required without a subcommand).
     pub file: Option<PathBuf>,
-    /// The sweep folder (default: out/<sweep file's stem>).
-    #[arg(long)]
+    /// The sweep folder (default: out/<the sweep file's stem> in the current folder).
+    #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
-    /// Runs at a time (default: all cores).
-    #[arg(long)]
+    /// Runs at a time, one physics world a thread (default: all cores).
+    #[arg(long, value_name = "K")]
     pub jobs: Option<usize>,
 }
 
 #[derive(clap::Subcommand)]
 pub enum SweepAction {
-    /// Expand a sweep file into DIR/manifest.jsonl, one fully resolved run a line.
+    /// Expand a sweep file into a sweep folder: DIR/manifest.jsonl (one fully resolved run a line), plan.json, base.ron and robot.urdf.
     Plan {
+        /// The sweep file (RON): the path as given, else scenarios/FILE in the current folder, else a shipped sweep file built into dacr.
         file: PathBuf,
-        #[arg(long)]
+        /// The sweep folder to write (default: out/<the sweep file's stem> in the current folder); planning the same sweep into it again changes nothing.
+        #[arg(long, value_name = "DIR")]
         out: Option<PathBuf>,
     },
     /// Run the runs of one shard into DIR/runs/<id>/, skipping those already done.
     Run {
+        /// The sweep folder made by `dacr sweep plan`.
         dir: PathBuf,
-        /// Runs at a time (default: all cores).
-        #[arg(long)]
+        /// Runs at a time, one physics world a thread (default: all cores).
+        #[arg(long, value_name = "K")]
         jobs: Option<usize>,
-        /// I/N, or N with I from SLURM_ARRAY_TASK_ID or JOB_COMPLETION_INDEX (default: all runs).
-        #[arg(long)]
+        /// Shard I of N (run i belongs to shard i mod N), as I/N, or N with I from SLURM_ARRAY_TASK_ID or JOB_COMPLETION_INDEX (default: a Slurm array's SLURM_ARRAY_TASK_ID of SLURM_ARRAY_TASK_COUNT, else all runs).
+        #[arg(long, value_name = "I/N")]
         shard: Option<String>,
     },
-    /// Check completeness and write DIR/results.csv and DIR/report/.
-    Merge { dir: PathBuf },
+    /// Check every run against the manifest and write DIR/results.csv and DIR/report/.
+    Merge {
+        /// The sweep folder made by `dacr sweep plan` and run by `dacr sweep run`.
+        dir: PathBuf,
+    },
 }
 
 fn default_dir(file: &Path, out: &Option<PathBuf>) -> PathBuf {

@@ -44,11 +44,11 @@ pub struct WorkspaceArgs {
     /// Head centres written per arm and mode to the PLY files.
     #[arg(long, default_value_t = 200_000)]
     pub cloud_points: usize,
-    /// Override a scenario field by its dotted path, e.g. --set robot.joint_limits.left_boom=(lower:4.0,upper:5.0).
+    /// Override a scenario field by its dotted path, e.g. --set robot.joint_limits.left_boom.upper=5.0 (repeatable; default: none).
     #[arg(long = "set", value_name = "PATH=VALUE")]
     pub set: Vec<String>,
-    /// Output folder (default: out/<scenario name>-workspace).
-    #[arg(long)]
+    /// Output folder (default: out/<scenario name>-workspace in the current folder).
+    #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
 }
 

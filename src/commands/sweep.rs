@@ -27,6 +27,9 @@ pub struct SweepArgs {
     pub jobs: Option<usize>,
 }
 
+/// What `--accept-mixed` says, on `run` and `merge`.
+const ACCEPT_MIXED: &str = "Accept runs made by another program than the one that planned the sweep (a rebuilt or another copy of dacr), recording each run's program in results.csv (default: refuse them)";
+
 #[derive(clap::Subcommand)]
 pub enum SweepAction {
     /// Expand a sweep file into a sweep folder: DIR/manifest.jsonl (one fully resolved run a line), plan.json, base.ron and robot.urdf.
@@ -47,11 +50,15 @@ pub enum SweepAction {
         /// Shard I of N (run i belongs to shard i mod N), as I/N, or N with I from SLURM_ARRAY_TASK_ID or JOB_COMPLETION_INDEX (default: a Slurm array's SLURM_ARRAY_TASK_ID of SLURM_ARRAY_TASK_COUNT, else all runs).
         #[arg(long, value_name = "I/N")]
         shard: Option<String>,
+        #[arg(long, help = ACCEPT_MIXED)]
+        accept_mixed: bool,
     },
     /// Check every run against the manifest and write DIR/results.csv and DIR/report/.
     Merge {
         /// The sweep folder made by `dacr sweep plan` and run by `dacr sweep run`.
         dir: PathBuf,
+        #[arg(long, help = ACCEPT_MIXED)]
+        accept_mixed: bool,
     },
 }
 
@@ -92,25 +99,25 @@ pub fn run(args: &SweepArgs) -> Result<ExitCode> {
             );
             Ok(ExitCode::SUCCESS)
         }
-        Some(SweepAction::Run { dir, jobs, shard }) => {
+        Some(SweepAction::Run { dir, jobs, shard, accept_mixed }) => {
             let shard =
                 Shard::from_args(shard.as_deref(), &|name| std::env::var(name).ok()).map_err(anyhow::Error::msg)?;
-            run_shard(dir, shard, *jobs)?;
+            run_shard(dir, shard, *jobs, *accept_mixed)?;
             Ok(ExitCode::SUCCESS)
         }
-        Some(SweepAction::Merge { dir }) => merge(dir),
+        Some(SweepAction::Merge { dir, accept_mixed }) => merge(dir, *accept_mixed),
         None => {
             let Some(file) = &args.file else { bail!("give a sweep file, or one of plan, run, merge (see --help)") };
             let dir = default_dir(file, &args.out);
             let planned = plan(file, &dir)?;
             say!("{}: {} runs planned in {}", planned.info.name, planned.info.runs, dir.display());
-            run_shard(&dir, Shard::ALL, args.jobs)?;
-            merge(&dir)
+            run_shard(&dir, Shard::ALL, args.jobs, false)?;
+            merge(&dir, false)
         }
     }
 }
 
-fn run_shard(dir: &Path, shard: Shard, jobs: Option<usize>) -> Result<()> {
+fn run_shard(dir: &Path, shard: Shard, jobs: Option<usize>, accept_mixed: bool) -> Result<()> {
     let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     let start = Instant::now();
     let terminal = std::io::stderr().is_terminal();
@@ -124,7 +131,7 @@ fn run_shard(dir: &Path, shard: Shard, jobs: Option<usize>) -> Result<()> {
         bar
     });
     let last_line = Mutex::new(Instant::now());
-    let report = dacr::sweep::run::run_shard(dir, shard, jobs, &|done, failed, skipped, total| {
+    let report = dacr::sweep::run::run_shard_mixed(dir, shard, jobs, accept_mixed, &|done, failed, skipped, total| {
         let finished = done + failed + skipped;
         if let Some(bar) = &bar {
             bar.set_length(total as u64);
@@ -164,14 +171,23 @@ fn run_shard(dir: &Path, shard: Shard, jobs: Option<usize>) -> Result<()> {
     Ok(())
 }
 
-fn merge(dir: &Path) -> Result<ExitCode> {
-    let merged = dacr::sweep::merge::merge(dir)?;
+fn merge(dir: &Path, accept_mixed: bool) -> Result<ExitCode> {
+    let merged = dacr::sweep::merge::merge_mixed(dir, accept_mixed)?;
     say!(
         "sweep merge: {} of {} runs completed -> {}",
         merged.completed,
         merged.runs,
         dir.join("results.csv").display()
     );
+    if !merged.mixed.is_empty() {
+        let ids: Vec<&str> = merged.mixed.iter().map(|(id, _)| id.as_str()).collect();
+        say!(
+            "accepted (--accept-mixed) {} run(s) made by another program than the one that planned the sweep ({}): {}; each run's program is in results.csv's program_sha256",
+            ids.len(),
+            merged.planned_program,
+            ids.join(" ")
+        );
+    }
     if !merged.missing.is_empty() {
         say!("missing ({}): {}", merged.missing.len(), merged.missing.join(" "));
     }

@@ -1,6 +1,8 @@
 //! Manifest + run folders ⇒ `results.csv` (one row a run, by id) and `report/` (the
 //! metrics against each varied parameter; the collision-free region of a two-parameter
-//! grid), with the missing, failed and corrupt runs listed.
+//! grid), with the missing, failed and corrupt runs listed. Runs made by another program
+//! than the one that planned the sweep are refused, or with `accept_mixed` merged and
+//! listed; results.csv gives every run's program.
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -39,6 +41,11 @@ pub struct Merged {
     /// trusted (a summary.json cut short, unreadable or disagreeing with run.json);
     /// `dacr sweep run` runs them again.
     pub corrupt: Vec<(String, String)>,
+    /// The program that planned the sweep (the manifest's `program_hash`).
+    pub planned_program: String,
+    /// (id, program hash) of the runs made by another program, merged with
+    /// `accept_mixed` (without it the merge is refused).
+    pub mixed: Vec<(String, String)>,
 }
 
 impl Merged {
@@ -72,18 +79,34 @@ fn metric(summary: &serde_json::Value, key: &str) -> serde_json::Value {
 }
 
 /// Merges the sweep in `dir`: writes results.csv and report/, and says what is missing.
+/// Runs made by another program than the one that planned the sweep are refused.
 pub fn merge(dir: &Path) -> Result<Merged, SweepError> {
+    merge_mixed(dir, false)
+}
+
+/// As [`merge`]; with `accept_mixed`, runs made by another program are merged too, and
+/// listed in `Merged::mixed` (results.csv gives every run's program).
+pub fn merge_mixed(dir: &Path, accept_mixed: bool) -> Result<Merged, SweepError> {
     let folder = SweepDir::new(dir);
     let (plan, entries) = folder.read()?;
     folder.check_inputs(&plan, &entries)?;
+    let mut mixed = Vec::new();
     let rows: Vec<Row> = entries
         .iter()
         .map(|entry| match folder.result(entry) {
             RunResult::Missing => Row { entry, record: None, summary: None, corrupt: None },
             RunResult::Corrupt(why) => Row { entry, record: None, summary: None, corrupt: Some(why) },
             RunResult::Done { record, summary } => Row { entry, record: Some(record), summary, corrupt: None },
+            RunResult::OtherProgram { record, summary, .. } => {
+                mixed.push((entry.id.clone(), record.program_hash.clone()));
+                Row { entry, record: Some(record), summary, corrupt: None }
+            }
         })
         .collect();
+    let planned_program = entries.first().map(|e| e.program_hash.clone()).unwrap_or_default();
+    if !mixed.is_empty() && !accept_mixed {
+        return Err(SweepError::MixedPrograms { dir: dir.to_path_buf(), planned: planned_program, runs: mixed });
+    }
 
     // the RMSE columns, from the first summary that has them
     let rmse: Vec<String> = rows
@@ -95,7 +118,7 @@ pub fn merge(dir: &Path) -> Result<Merged, SweepError> {
     for p in &plan.parameters {
         let _ = write!(csv, ",{}", cell(&serde_json::Value::String(p.clone())));
     }
-    csv.push_str(",status,failure");
+    csv.push_str(",status,failure,program_sha256");
     for m in METRICS {
         let _ = write!(csv, ",{m}");
     }
@@ -103,7 +126,7 @@ pub fn merge(dir: &Path) -> Result<Merged, SweepError> {
         let _ = write!(csv, ",rmse_{r}");
     }
     csv.push('\n');
-    let mut merged = Merged { runs: entries.len(), ..Merged::default() };
+    let mut merged = Merged { runs: entries.len(), planned_program, mixed, ..Merged::default() };
     for row in &rows {
         let _ = write!(csv, "{}", row.entry.id);
         for p in &plan.parameters {
@@ -129,7 +152,8 @@ pub fn merge(dir: &Path) -> Result<Merged, SweepError> {
                 (r.status.clone(), reason)
             }
         };
-        let _ = write!(csv, ",{status},{}", cell(&serde_json::Value::String(reason)));
+        let program = row.record.as_ref().map_or(String::new(), |r| r.program_hash.clone());
+        let _ = write!(csv, ",{status},{},{program}", cell(&serde_json::Value::String(reason)));
         let null = serde_json::Value::Null;
         for m in METRICS {
             let v = row.summary.as_ref().map_or(null.clone(), |s| metric(s, m));

@@ -45,6 +45,28 @@ pub enum SweepError {
     Output(#[from] crate::io::output::OutputError),
     #[error(transparent)]
     Plot(#[from] crate::io::plot::PlotError),
+    /// Runs made by another program than the one that planned the sweep.
+    #[error(
+        "{dir}: {} made by another program than the one that planned the sweep ({planned}): {}; results of two builds of dacr may differ in the last bits, so they are not merged: run those again with the program that planned the sweep (dacr sweep run), or plan the sweep again into a fresh folder and run it whole; --accept-mixed merges them anyway, with each run's program in results.csv",
+        if runs.len() == 1 { "1 run was".to_string() } else { format!("{} runs were", runs.len()) },
+        by_program(runs)
+    )]
+    MixedPrograms { dir: PathBuf, planned: String, runs: Vec<(String, String)> },
+}
+
+/// "runs 0001, 0003 by sha256:…" for each program of (run id, program hash) pairs.
+fn by_program(runs: &[(String, String)]) -> String {
+    let mut programs: Vec<&String> = runs.iter().map(|(_, p)| p).collect();
+    programs.sort();
+    programs.dedup();
+    programs
+        .iter()
+        .map(|program| {
+            let ids: Vec<&str> = runs.iter().filter(|(_, p)| &p == program).map(|(id, _)| id.as_str()).collect();
+            format!("{} {} by {program}", if ids.len() == 1 { "run" } else { "runs" }, ids.join(", "))
+        })
+        .collect::<Vec<_>>()
+        .join("; ")
 }
 
 /// One line of `manifest.jsonl`: a fully resolved run.
@@ -181,6 +203,12 @@ pub struct RunRecord {
     pub scenario_hash: String,
     pub urdf_hash: String,
     pub program_hash: String,
+    /// SHA-256 of the summary.json and events.csv the run wrote beside it (absent in
+    /// runs written before they were recorded, and where the run wrote none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub summary_hash: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub events_hash: Option<String>,
 }
 
 impl SweepDir {
@@ -229,9 +257,20 @@ impl SweepDir {
             Ok(record) => record,
             Err(e) => return RunResult::Corrupt(format!("run.json does not parse: {e}")),
         };
-        if record.id != entry.id || record.scenario_hash != entry.scenario_hash || record.urdf_hash != entry.urdf_hash {
-            // a result of another plan: as good as none
+        if record.id != entry.id {
+            // not this entry's folder's result: as good as none
             return RunResult::Missing;
+        }
+        // made from other inputs than the manifest's: never a result of this sweep
+        for (what, made, planned) in [
+            ("scenario", &record.scenario_hash, &entry.scenario_hash),
+            ("robot.urdf", &record.urdf_hash, &entry.urdf_hash),
+        ] {
+            if made != planned {
+                return RunResult::Corrupt(format!(
+                    "run.json says it ran a {what} hashing to {made}, the manifest planned {planned}"
+                ));
+            }
         }
         if record.status != "completed" && record.status != "failed" {
             return RunResult::Corrupt(format!("run.json has status `{}`", record.status));
@@ -256,12 +295,38 @@ impl SweepDir {
                     if !run.join("events.csv").exists() {
                         return RunResult::Corrupt("events.csv is missing".into());
                     }
+                    if let Err(problem) = files_agree(&run, &text, &record) {
+                        return RunResult::Corrupt(problem);
+                    }
                     Some(summary)
                 }
             },
         };
+        // whole, but made by another program than the one that planned the sweep
+        if record.program_hash != entry.program_hash {
+            return RunResult::OtherProgram { record, summary, planned: entry.program_hash.clone() };
+        }
         RunResult::Done { record, summary }
     }
+}
+
+/// Whether summary.json and events.csv are the files the run wrote with its run.json
+/// (by the hashes it recorded, where it recorded them): a file copied in from another
+/// run folder is not.
+fn files_agree(run: &Path, summary: &str, record: &RunRecord) -> Result<(), String> {
+    let check = |name: &str, bytes: &[u8], recorded: &Option<String>| match recorded {
+        Some(hash) if &content_hash(bytes) != hash => Err(format!(
+            "{name} is not the one this run wrote: it hashes to {}, run.json recorded {hash}",
+            content_hash(bytes)
+        )),
+        _ => Ok(()),
+    };
+    check("summary.json", summary.as_bytes(), &record.summary_hash)?;
+    if record.events_hash.is_some() {
+        let events = std::fs::read(run.join("events.csv")).map_err(|e| format!("events.csv cannot be read: {e}"))?;
+        check("events.csv", &events, &record.events_hash)?;
+    }
+    Ok(())
 }
 
 /// Whether a summary.json is whole and says what run.json says.
@@ -290,4 +355,8 @@ pub enum RunResult {
     Corrupt(String),
     /// A whole result: the record and, unless the run failed before simulating, its summary.
     Done { record: RunRecord, summary: Option<serde_json::Value> },
+    /// A whole result made by another program than the one that planned the sweep (the
+    /// manifest's `program_hash`, `planned`): a rebuilt or other copy of dacr, whose
+    /// results may differ in the last bits, so it is not mixed in unless asked for.
+    OtherProgram { record: RunRecord, summary: Option<serde_json::Value>, planned: String },
 }

@@ -549,6 +549,27 @@ pub fn plan_source(source: &Source, dir: &Path) -> Result<Planned, SweepError> {
         if existing == manifest {
             return Ok(planned);
         }
+        // the same runs, planned by another build of dacr, are not this program's to run
+        let program_of = |text: &str| -> Option<(Vec<ManifestEntry>, String)> {
+            let mut entries: Vec<ManifestEntry> =
+                text.lines().map(|l| super::json::from_str(l).ok()).collect::<Option<_>>()?;
+            let program = entries.first()?.program_hash.clone();
+            entries.iter_mut().for_each(|e| e.program_hash.clear());
+            Some((entries, program))
+        };
+        if let (Some((theirs, program)), Some((ours, _))) = (program_of(&existing), program_of(&manifest))
+            && theirs == ours
+        {
+            return Err(SweepError::Invalid {
+                file: folder.manifest(),
+                problem: format!(
+                    "the folder holds this sweep as planned by the program hashing to {program}; this program \
+                     hashes to {} (a rebuilt or another copy of dacr); run the folder with the program that \
+                     planned it, or plan into a fresh folder to run the sweep with this one",
+                    program_hash()
+                ),
+            });
+        }
         return Err(SweepError::Invalid {
             file: folder.manifest(),
             problem: "the folder holds another sweep; remove it or plan into another folder".into(),

@@ -114,6 +114,8 @@ fn execute(dir: &SweepDir, base: &Scenario, entry: &ManifestEntry, program: &str
         scenario_hash: entry.scenario_hash.clone(),
         urdf_hash: entry.urdf_hash.clone(),
         program_hash: program.to_string(),
+        summary_hash: None,
+        events_hash: None,
     };
     let attempt = crate::io::guard::catch(|| {
         let scenario = scenario_of(base, entry)?;
@@ -163,12 +165,17 @@ fn execute(dir: &SweepDir, base: &Scenario, entry: &ManifestEntry, program: &str
     }
 }
 
-/// Whether `runs/<id>/` holds a whole result for this entry from this program: run.json
-/// with the entry's hashes and this program's, and (unless the run failed before it
-/// simulated) a summary.json that parses, is whole and has run.json's status. Anything
-/// less is run again, its folder replaced whole.
-pub fn is_done(dir: &SweepDir, entry: &ManifestEntry, program: &str) -> bool {
-    matches!(dir.result(entry), RunResult::Done { record, .. } if record.program_hash == program)
+/// Whether `runs/<id>/` holds a whole result for this entry: run.json with the entry's
+/// hashes, the program that planned the sweep among them (with `accept_mixed`, any
+/// program), and (unless the run failed before it simulated) a summary.json that parses,
+/// is whole, has run.json's status and is the file the run wrote. Anything less is run
+/// again, its folder replaced whole.
+pub fn is_done(dir: &SweepDir, entry: &ManifestEntry, accept_mixed: bool) -> bool {
+    match dir.result(entry) {
+        RunResult::Done { .. } => true,
+        RunResult::OtherProgram { .. } => accept_mixed,
+        RunResult::Missing | RunResult::Corrupt(_) => false,
+    }
 }
 
 /// The scenario hash of a run as the planner computed it: the folder's URDF named as
@@ -181,29 +188,47 @@ fn planned_hash(scenario: &Scenario) -> String {
 
 fn write(dir: &SweepDir, outcomes: &Outcomes) -> Result<(), SweepError> {
     let staging = Staging::prepare(&dir.run(&outcomes.record.id), 512 * 1024)?;
+    let mut record = outcomes.record.clone();
     if let Some(summary) = &outcomes.summary {
         let json = serde_json::to_string_pretty(summary).expect("a summary serialises") + "\n";
         staging.write("summary.json", json.as_bytes())?;
+        record.summary_hash = Some(super::content_hash(json.as_bytes()));
     }
     if let Some(events) = &outcomes.events {
         staging.write("events.csv", events.as_bytes())?;
+        record.events_hash = Some(super::content_hash(events.as_bytes()));
     }
     if let Some(timeseries) = &outcomes.timeseries {
         staging.write("timeseries.csv", timeseries.as_bytes())?;
     }
-    // run.json last: with it the run counts as done
-    let record = serde_json::to_string_pretty(&outcomes.record).expect("a record serialises") + "\n";
+    // run.json last, with the hashes of what it vouches for: with it the run counts as done
+    let record = serde_json::to_string_pretty(&record).expect("a record serialises") + "\n";
     staging.write("run.json", record.as_bytes())?;
     staging.commit()?;
     Ok(())
 }
 
-/// Runs a shard of the sweep in `dir`, `jobs` at a time. `progress(done, failed,
-/// skipped, total)` is called as runs finish.
+/// Runs a shard of the sweep in `dir`, `jobs` at a time, with the program that planned
+/// it (see [`run_shard_mixed`]). `progress(done, failed, skipped, total)` is called as
+/// runs finish.
 pub fn run_shard(
     dir: &Path,
     shard: Shard,
     jobs: usize,
+    progress: &(dyn Fn(usize, usize, usize, usize) + Sync),
+) -> Result<ShardReport, SweepError> {
+    run_shard_mixed(dir, shard, jobs, false, progress)
+}
+
+/// Runs a shard of the sweep in `dir`. A program other than the one that planned the
+/// sweep (a rebuilt or other copy of dacr) is refused, naming both hashes, since its
+/// results would be mixed with the planning program's; with `accept_mixed` it runs the
+/// runs that have no whole result yet, by any program, and records its own hash in them.
+pub fn run_shard_mixed(
+    dir: &Path,
+    shard: Shard,
+    jobs: usize,
+    accept_mixed: bool,
     progress: &(dyn Fn(usize, usize, usize, usize) + Sync),
 ) -> Result<ShardReport, SweepError> {
     let start = std::time::Instant::now();
@@ -214,6 +239,22 @@ pub fn run_shard(
     let program = super::program_hash();
     let mine: Vec<&ManifestEntry> =
         entries.iter().enumerate().filter(|(i, _)| shard.contains(*i)).map(|(_, e)| e).collect();
+    // the program that planned the sweep runs it
+    if let Some(entry) = mine.iter().find(|e| e.program_hash != program)
+        && !accept_mixed
+    {
+        return Err(SweepError::Invalid {
+            file: folder.manifest(),
+            problem: format!(
+                "the sweep was planned by the program hashing to {}, and this program hashes to {program} (a \
+                 rebuilt or another copy of dacr): a sweep's runs are made by the program that planned it, so \
+                 that results of two builds never mix; run it with that program, or plan the sweep again into a \
+                 fresh folder (dacr sweep plan SWEEP.ron --out NEW_DIR) and run every shard with this one; \
+                 --accept-mixed runs it anyway, each run recording its program",
+                entry.program_hash
+            ),
+        });
+    }
     // every run's scenario, as it will run, is the one the manifest planned
     for entry in &mine {
         if let Ok(scenario) = scenario_of(&base, entry) {
@@ -246,7 +287,7 @@ pub fn run_shard(
                 if first_error.lock().expect("not poisoned").is_some() {
                     return;
                 }
-                if is_done(folder, entry, program) {
+                if is_done(folder, entry, accept_mixed) {
                     skipped.fetch_add(1, Ordering::Relaxed);
                 } else {
                     let outcomes = execute(folder, base, entry, program);

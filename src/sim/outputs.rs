@@ -88,16 +88,17 @@ pub fn figures(model: &Model, run: &Run) -> Result<Vec<(String, String)>, PlotEr
         samples.iter().map(|s| (s.step as f64, f(s))).collect()
     };
     let unit = |d: usize| match robot.dofs[d].kind {
-        crate::robot::JointKind::Prismatic => ("m", "m/s"),
-        _ => ("rad", "rad/s"),
+        crate::robot::JointKind::Prismatic => ("length (m)", "rate (m/s)"),
+        _ => ("angle (rad)", "rate (rad/s)"),
     };
+    let step_axis = format!("control step ({} s each)", model.control_period);
     let mut figures = Vec::new();
 
     // Figure 12: the controlled joint rates
     let rates: Vec<Panel> = (0..robot.ndofs())
         .map(|d| Panel {
             title: robot.dofs[d].name.clone(),
-            x_label: "control step".into(),
+            x_label: step_axis.clone(),
             y_label: unit(d).1.into(),
             series: vec![Series::new("commanded", steps(&|s| s.q_dot_command[d]))],
             ..Panel::default()
@@ -112,7 +113,7 @@ pub fn figures(model: &Model, run: &Run) -> Result<Vec<(String, String)>, PlotEr
     let joints: Vec<Panel> = (0..robot.ndofs())
         .map(|d| Panel {
             title: robot.dofs[d].name.clone(),
-            x_label: "control step".into(),
+            x_label: step_axis.clone(),
             y_label: unit(d).0.into(),
             series: vec![
                 Series::new("desired", steps(&|s| s.q_desired[d])),
@@ -128,8 +129,8 @@ pub fn figures(model: &Model, run: &Run) -> Result<Vec<(String, String)>, PlotEr
     let relative: Vec<Panel> = (0..3)
         .map(|i| Panel {
             title: format!("relative position {}", axes[i]),
-            x_label: "control step".into(),
-            y_label: "m".into(),
+            x_label: step_axis.clone(),
+            y_label: format!("{} (m)", axes[i]),
             series: vec![
                 Series::new("desired X_Rd", steps(&|s| s.relative_desired[i])),
                 Series::new("measured X_R", steps(&|s| s.relative_measured[i])),
@@ -146,24 +147,37 @@ pub fn figures(model: &Model, run: &Run) -> Result<Vec<(String, String)>, PlotEr
         )?,
     ));
 
-    // Figure 15: the relative position error
-    let error = Panel {
+    // Figure 15: the relative position error, then its size on a log scale, where the
+    // centimetre left after convergence and the threshold show
+    let components = Panel {
         title: "e = X_Rd - X_R".into(),
-        x_label: "control step".into(),
-        y_label: "m".into(),
+        x_label: step_axis.clone(),
+        y_label: "error (m)".into(),
         series: vec![
             Series::new("e_x", steps(&|s| s.error[0])),
             Series::new("e_y", steps(&|s| s.error[1])),
             Series::new("e_z", steps(&|s| s.error[2])),
-            Series::new("|e_p|", steps(&|s| s.position_error)),
-        ],
-        levels: vec![
-            (format!("+{CONVERGENCE_THRESHOLD_M} m"), CONVERGENCE_THRESHOLD_M),
-            (format!("-{CONVERGENCE_THRESHOLD_M} m"), -CONVERGENCE_THRESHOLD_M),
         ],
         ..Panel::default()
     };
-    figures.push(("fig15_relative_error.svg".into(), panels_svg("Relative position error (Fig. 15)", &[error], 1)?));
+    let summary = Summary::of(model, run);
+    let converged = match (summary.convergence_step, summary.max_relative_error_after_convergence_m) {
+        (Some(k), Some(e)) => format!("below {CONVERGENCE_THRESHOLD_M} m from step {k} on, at most {e:.4} m"),
+        _ => format!("not below {CONVERGENCE_THRESHOLD_M} m for good"),
+    };
+    let size = Panel {
+        title: format!("|e_p|, log scale: {converged}"),
+        x_label: step_axis.clone(),
+        y_label: "|e_p| (m)".into(),
+        series: vec![Series::new("|e_p|", steps(&|s| s.position_error))],
+        levels: vec![(format!("convergence threshold {CONVERGENCE_THRESHOLD_M} m"), CONVERGENCE_THRESHOLD_M)],
+        log_y: true,
+        ..Panel::default()
+    };
+    figures.push((
+        "fig15_relative_error.svg".into(),
+        panels_svg("Relative position error (Fig. 15)", &[components, size], 1)?,
+    ));
 
     // Figure 16: both heads' paths
     let path = |arm: usize, desired: bool| -> Vec<[f64; 3]> {
@@ -175,15 +189,21 @@ pub fn figures(model: &Model, run: &Run) -> Result<Vec<(String, String)>, PlotEr
         ("right head, desired".to_string(), path(1, true)),
         ("right head, measured".to_string(), path(1, false)),
     ];
-    figures
-        .push(("fig16_head_paths.svg".into(), paths_3d_svg("Cutter-head paths in the root frame (Fig. 16)", &paths)?));
+    figures.push((
+        "fig16_head_paths.svg".into(),
+        paths_3d_svg(
+            "Cutter-head paths in the root frame, one scale on every axis (Fig. 16)",
+            ["x along the rail (m)", "y to the left (m)", "z up (m)"],
+            &paths,
+        )?,
+    ));
 
     // the smallest distances over time, with the clearances
     let series = &run.monitor.series;
     let mut panels = vec![Panel {
         title: "closest left-arm link to a right-arm link".into(),
         x_label: "t (s)".into(),
-        y_label: "m".into(),
+        y_label: "distance (m)".into(),
         series: vec![Series::new("min arm-arm distance", series.iter().map(|s| (s.t, s.arm_arm)).collect())],
         levels: vec![(format!("clearance {} m", model.clearance.arm_arm), model.clearance.arm_arm)],
         ..Panel::default()
@@ -192,7 +212,7 @@ pub fn figures(model: &Model, run: &Run) -> Result<Vec<(String, String)>, PlotEr
         panels.push(Panel {
             title: "closest arm link to the laneway".into(),
             x_label: "t (s)".into(),
-            y_label: "m".into(),
+            y_label: "distance (m)".into(),
             series: vec![Series::new(
                 "min arm-wall distance",
                 series.iter().filter_map(|s| s.arm_wall.map(|w| (s.t, w))).collect(),

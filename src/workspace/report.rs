@@ -7,7 +7,7 @@ use serde::Serialize;
 
 use crate::io::output::ReportError;
 use crate::io::output::Staging;
-use crate::io::plot::{Panel, PlotError, Series, panels_svg};
+use crate::io::plot::{Panel, PlotError, Raster, panels_svg};
 use crate::workspace::section::{Arch, Coverage, HeadSize, Rectangle, SectionFit};
 use crate::workspace::{Location, ModeResult, SetVolumes, Workspace, WorkspaceMode, round_sig};
 
@@ -18,8 +18,15 @@ pub const PAPER_RATIO: f64 = 2.742;
 pub const PAPER_SINGLE_ARM: (f64, f64) = (2.6, 2.5);
 pub const PAPER_DUAL_ARM: (f64, f64) = (5.2, 4.0);
 
-/// Head centres drawn per series in a figure.
-const PLOT_POINTS: usize = 3000;
+/// Cells across the wider side of a view in the figures' occupancy rasters, about.
+const RASTER_CELLS: f64 = 140.0;
+
+/// The colours of the figures' classes: both sets, the first only, the second only.
+const BOTH: [u8; 3] = [148, 103, 189];
+const FIRST: [u8; 3] = [31, 119, 180];
+const SECOND: [u8; 3] = [255, 127, 14];
+/// The covered projection of Figure 8, under the sections' outlines.
+const COVERED: [u8; 3] = [205, 205, 205];
 
 /// The largest sections of each arm and of both, on the dilated projection.
 #[derive(Clone, Debug, PartialEq)]
@@ -323,30 +330,96 @@ pub fn ply(points: &[[f32; 3]], comment: &str) -> Vec<u8> {
     out
 }
 
-/// At most `PLOT_POINTS` evenly spread points of a cloud, as pairs of two coordinates.
-fn view(cloud: &[[f32; 3]], x: usize, y: usize) -> Vec<(f64, f64)> {
-    let step = cloud.len().div_ceil(PLOT_POINTS).max(1);
-    cloud.iter().step_by(step).map(|p| (p[x] as f64, p[y] as f64)).collect()
+/// A round cell size near `size`: 1, 2, 2.5 or 5 times a power of ten, m.
+fn round_cell(size: f64) -> f64 {
+    let decade = 10f64.powf(size.log10().floor());
+    [1.0, 2.0, 2.5, 5.0, 10.0].iter().map(|m| m * decade).find(|&c| c >= size).unwrap_or(10.0 * decade)
 }
 
-/// Three views (top x-y, side x-z, front y-z) of named clouds.
-fn three_views(row: &str, clouds: &[(String, &[[f32; 3]])]) -> Vec<Panel> {
+/// Two clouds seen along one axis as an occupancy raster: the cells the head centres of
+/// both, of the first only and of the second only fall in, each class in its colour.
+fn overlay(clouds: [&[[f32; 3]]; 2], (x, y): (usize, usize), classes: [(&str, [u8; 3]); 3]) -> Raster {
+    let points: Vec<Vec<(f64, f64)>> =
+        clouds.iter().map(|c| c.iter().map(|p| (p[x] as f64, p[y] as f64)).collect()).collect();
+    let mut lo = (f64::INFINITY, f64::INFINITY);
+    let mut hi = (f64::NEG_INFINITY, f64::NEG_INFINITY);
+    for &(a, b) in points.iter().flatten() {
+        lo = (lo.0.min(a), lo.1.min(b));
+        hi = (hi.0.max(a), hi.1.max(b));
+    }
+    if lo.0 > hi.0 {
+        (lo, hi) = ((0.0, 0.0), (1.0, 1.0));
+    }
+    let cell = round_cell(((hi.0 - lo.0).max(hi.1 - lo.1) / RASTER_CELLS).max(1e-3));
+    // the grid on whole cells, so a cell's edges are round numbers
+    let grid = (((lo.0 / cell).floor() * cell, hi.0 + cell), ((lo.1 / cell).floor() * cell, hi.1 + cell));
+    let first = Raster::of_points(grid, cell, &[&points[0]]);
+    let second = Raster::of_points(grid, cell, &[&points[1]]);
+    let cells = first
+        .cells
+        .iter()
+        .zip(&second.cells)
+        .map(|(&a, &b)| match (a, b) {
+            (0, 0) => 0,
+            (_, 0) => 2,
+            (0, _) => 3,
+            _ => 1,
+        })
+        .collect();
+    Raster { cells, classes: classes.iter().map(|(name, colour)| (name.to_string(), *colour)).collect(), ..first }
+}
+
+/// Three views (top x-y, side x-z, front y-z) of two clouds, as occupancy rasters of
+/// the cells of both, of the first only and of the second only (name and colour).
+fn three_views(row: &str, clouds: [&[[f32; 3]]; 2], classes: [(&str, [u8; 3]); 3]) -> Vec<Panel> {
     [
         ("top view", 0, 1, "x (m)", "y (m)"),
         ("side view", 0, 2, "x (m)", "z (m)"),
         ("front view", 1, 2, "y (m)", "z (m)"),
     ]
     .iter()
-    .map(|&(title, x, y, xl, yl)| Panel {
-        title: format!("{row}: {title}"),
-        x_label: xl.into(),
-        y_label: yl.into(),
-        series: clouds.iter().map(|(name, c)| Series::new(name.clone(), view(c, x, y))).collect(),
-        scatter: true,
-        equal_axes: true,
-        ..Panel::default()
+    .map(|&(title, x, y, xl, yl)| {
+        let raster = overlay(clouds, (x, y), classes);
+        Panel {
+            title: format!("{row}: {title} ({} m cells)", raster.cell),
+            x_label: xl.into(),
+            y_label: yl.into(),
+            raster: Some(raster),
+            equal_axes: true,
+            ..Panel::default()
+        }
     })
     .collect()
+}
+
+/// The covered cells of a projection, cropped to them, as a raster of cells at most 160
+/// to a side (a coarse cell covered where at least half its fine cells are).
+fn coverage_raster(c: &Coverage, name: String) -> Raster {
+    let covered_at = |k: usize, j: usize| c.cells[k * c.nb + j];
+    let rows: Vec<usize> = (0..c.nz).filter(|&k| (0..c.nb).any(|j| covered_at(k, j))).collect();
+    let columns: Vec<usize> = (0..c.nb).filter(|&j| (0..c.nz).any(|k| covered_at(k, j))).collect();
+    let (Some(&k0), Some(&k1), Some(&j0), Some(&j1)) = (rows.first(), rows.last(), columns.first(), columns.last())
+    else {
+        return Raster { x0: c.b0, y0: c.z0, cell: c.cell, nx: 0, ny: 0, cells: vec![], classes: vec![] };
+    };
+    let (nb, nz) = (j1 + 1 - j0, k1 + 1 - k0);
+    let factor = (nb.max(nz) as f64 / 160.0).ceil().max(1.0) as usize;
+    let (nx, ny) = (nb.div_ceil(factor), nz.div_ceil(factor));
+    let mut cells = vec![0u8; nx * ny];
+    for row in 0..ny {
+        for col in 0..nx {
+            let (mut covered, mut all) = (0, 0);
+            for k in k0 + row * factor..(k0 + (row + 1) * factor).min(k1 + 1) {
+                for j in j0 + col * factor..(j0 + (col + 1) * factor).min(j1 + 1) {
+                    all += 1;
+                    covered += covered_at(k, j) as usize;
+                }
+            }
+            cells[row * nx + col] = (2 * covered >= all && covered > 0) as u8;
+        }
+    }
+    let (x0, y0) = (c.b0 + j0 as f64 * c.cell, c.z0 + k0 as f64 * c.cell);
+    Raster { x0, y0, cell: c.cell * factor as f64, nx, ny, cells, classes: vec![(name, COVERED)] }
 }
 
 /// The paper's Figures 6–8: (file name, SVG).
@@ -357,9 +430,11 @@ pub fn figures(workspace: &Workspace, sections: &Sections) -> Result<Vec<(String
     // Figure 6: each arm's workspace, mode 1 against mode 2
     let mut panels = Vec::new();
     for (arm, name) in [(0, "left arm"), (1, "right arm")] {
+        // a cell only mode 1's samples reached is mode 1's too (the rail starts at 0)
         panels.extend(three_views(
             name,
-            &[("mode 2".to_string(), &m2.clouds[arm][..]), ("mode 1".to_string(), &m1.clouds[arm][..])],
+            [&m1.clouds[arm][..], &m2.clouds[arm][..]],
+            [("mode 1", FIRST), ("mode 1", FIRST), ("mode 2 only: the rail's travel", SECOND)],
         ));
     }
     out.push((
@@ -372,7 +447,8 @@ pub fn figures(workspace: &Workspace, sections: &Sections) -> Result<Vec<(String
     for (m, name) in [(m1, "mode 1"), (m2, "mode 2")] {
         panels.extend(three_views(
             name,
-            &[("left arm".to_string(), &m.clouds[0][..]), ("right arm".to_string(), &m.clouds[1][..])],
+            [&m.clouds[0][..], &m.clouds[1][..]],
+            [("both arms, seen in this view", BOTH), ("left arm", FIRST), ("right arm", SECOND)],
         ));
     }
     out.push((
@@ -384,33 +460,20 @@ pub fn figures(workspace: &Workspace, sections: &Sections) -> Result<Vec<(String
     let panels: Vec<Panel> = (0..3)
         .map(|i| {
             let c = &sections.coverage[i];
-            let covered: Vec<(f64, f64)> = {
-                let total = c.cells.iter().filter(|&&v| v).count();
-                let stride = ((total as f64 / PLOT_POINTS as f64).sqrt().ceil() as usize).max(1);
-                let mut points = Vec::new();
-                for k in (0..c.nz).step_by(stride) {
-                    for j in (0..c.nb).step_by(stride) {
-                        if c.cells[k * c.nb + j] {
-                            points.push((c.b0 + (j as f64 + 0.5) * c.cell, c.z0 + (k as f64 + 0.5) * c.cell));
-                        }
-                    }
-                }
-                points
-            };
+            let covered = coverage_raster(c, format!("covered by the head ({} m radius)", sections.head.inscribed));
             let fit = &sections.fits[i];
             let mut outlines = Vec::new();
             if let Some(r) = fit.rectangle {
-                outlines.push((format!("rectangle {:.2} x {:.2} m", r.width, r.height), r.outline()));
+                outlines.push((format!("largest rectangle {:.2} x {:.2} m", r.width, r.height), r.outline()));
             }
             if let Some(a) = fit.arch {
-                outlines.push((format!("arch {:.2} x {:.2} m", a.width, a.height), a.outline(48)));
+                outlines.push((format!("largest arch {:.2} x {:.2} m", a.width, a.height), a.outline(48)));
             }
             Panel {
-                title: format!("{}: covered with the head's {} m radius", SETS[i], sections.head.inscribed),
+                title: format!("{}: the projection and its largest sections", SETS[i]),
                 x_label: "y (m)".into(),
                 y_label: "z (m)".into(),
-                series: vec![Series::new("covered", covered)],
-                scatter: true,
+                raster: Some(covered),
                 equal_axes: true,
                 outlines,
                 ..Panel::default()

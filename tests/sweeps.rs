@@ -298,3 +298,34 @@ fn every_parameter_cell_of_results_csv_is_the_manifest_value_to_the_bit_and_the_
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn an_enum_parameter_is_plotted_on_a_categorical_axis_and_numbers_with_their_units() {
+    let dir = scratch("categorical");
+    std::fs::create_dir_all(&dir).unwrap();
+    let sweep = dir.join("modes.ron");
+    std::fs::write(
+        &sweep,
+        format!(
+            "Sweep(base: {:?}, set: [\"duration=2.0\"], vary: [Grid(path: \"mode\", values: [\"Mode1\", \"Mode2\"]), \
+             Grid(path: \"rail_speed\", values: [0.01, 0.02])])",
+            repo_path("scenarios/mode2.ron").display().to_string()
+        ),
+    )
+    .unwrap();
+    let out = dir.join("out");
+    ok(&dacr(&["sweep", sweep.to_str().unwrap(), "--out", out.to_str().unwrap(), "--jobs", "2"]));
+    let svg = |name: &str| std::fs::read_to_string(out.join("report").join(name)).unwrap_or_default();
+    let by_mode = svg("metrics_vs_mode.svg");
+    assert!(
+        by_mode.contains(">Mode1<") || by_mode.contains("Mode1\n"),
+        "the enum axis has a plot, its categories named"
+    );
+    assert!(by_mode.contains("Mode2"), "both categories named");
+    let by_speed = svg("metrics_vs_rail_speed.svg");
+    assert!(by_speed.contains("rail_speed (m/s)"), "the number axis carries its unit");
+    assert!(by_speed.contains("min arm-arm distance (m)"), "so does the metric");
+    let region = svg("collision_free_region.svg");
+    assert!(region.contains("Mode1") && region.contains("rail_speed (m/s)"), "the region of an enum by a number");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -9,6 +9,7 @@ use std::path::Path;
 
 use super::{ManifestEntry, PlanInfo, RunRecord, RunResult, SweepDir, SweepError};
 use crate::io::plot::{Panel, Series, panels_svg};
+use crate::robot::{JointKind, Robot};
 
 /// The summary metrics in results.csv, in order (keys of summary.json).
 pub const METRICS: [&str; 14] = [
@@ -171,32 +172,128 @@ pub fn merge_mixed(dir: &Path, accept_mixed: bool) -> Result<Merged, SweepError>
     Ok(merged)
 }
 
+/// The unit of a scenario field a sweep varies, by its dotted path (a joint's by the
+/// robot's joint kind, where the robot is known); `None` where none is known.
+pub fn unit_of(path: &str, robot: Option<&Robot>) -> Option<&'static str> {
+    let parts: Vec<&str> = path.split('.').collect();
+    let joint_unit = |kind: Option<JointKind>| match kind {
+        Some(JointKind::Prismatic) => "m",
+        Some(_) => "rad",
+        None => "m or rad",
+    };
+    let kind_of_name = |name: &str| robot.and_then(|r| r.dof_index(name).map(|d| r.dofs[d].kind));
+    // the arm joints in column order, as trajectory points and initial.joints list them
+    let kind_of_arm_joint = |k: &str| {
+        let k: usize = k.parse().ok()?;
+        let robot = robot?;
+        robot.dofs.iter().filter(|d| d.arm.is_some()).nth(k).map(|d| d.kind)
+    };
+    Some(match parts.as_slice() {
+        ["rail_speed"] => "m/s",
+        ["control_rate"] => "Hz",
+        ["physics_step" | "duration"] => "s",
+        ["start_offsets", ..] => "s",
+        ["initial", "rail"] => "m",
+        ["initial", "joints", k] => joint_unit(kind_of_arm_joint(k)),
+        ["controller", "gains", ..] => "1/control step",
+        ["controller", "null_space_gain"] => "1/s",
+        ["controller", "damping"] => "dimensionless",
+        ["clearance", ..] => "m",
+        ["laneway", "width" | "wall_height" | "arch_rise" | "floor" | "center_y" | "face"] => "m",
+        ["trajectory", "points", _, k] => joint_unit(kind_of_arm_joint(k)),
+        ["trajectory", "segment_steps", ..] => "control steps",
+        ["trajectory", "left" | "right", "period"] => "s",
+        ["trajectory", "left" | "right", ..] => "m",
+        ["robot", "joint_limits", joint, "lower" | "upper"] => joint_unit(kind_of_name(joint)),
+        _ => return None,
+    })
+}
+
+/// An axis name with its unit: `rail_speed (m/s)`.
+fn with_unit(name: &str, unit: Option<&str>) -> String {
+    match unit {
+        Some(unit) => format!("{name} ({unit})"),
+        None => name.to_string(),
+    }
+}
+
+/// The values of a varied parameter on a plot axis: numbers as they are, anything else
+/// (an enum's variant, a flag) as categories in the order of the runs.
+struct ParameterAxis {
+    label: String,
+    categories: Vec<String>,
+}
+
+impl ParameterAxis {
+    fn of(path: &str, rows: &[Row], robot: Option<&Robot>) -> ParameterAxis {
+        let values = rows.iter().filter_map(|r| r.entry.parameters.get(path));
+        let numeric = values.clone().all(|v| v.is_number());
+        let mut categories: Vec<String> = Vec::new();
+        if !numeric {
+            for v in values {
+                let name = category(v);
+                if !categories.contains(&name) {
+                    categories.push(name);
+                }
+            }
+        }
+        let unit = if numeric { unit_of(path, robot) } else { None };
+        ParameterAxis { label: with_unit(path, unit), categories }
+    }
+
+    /// The x of a run on this axis.
+    fn x(&self, row: &Row, path: &str) -> Option<f64> {
+        let v = row.entry.parameters.get(path)?;
+        if self.categories.is_empty() {
+            v.as_f64()
+        } else {
+            self.categories.iter().position(|c| *c == category(v)).map(|k| k as f64)
+        }
+    }
+}
+
+/// A parameter value as a category's name: a string as it is, anything else as JSON.
+fn category(v: &serde_json::Value) -> String {
+    v.as_str().map_or_else(|| v.to_string(), str::to_string)
+}
+
+/// The robot planned into a sweep folder (for the units of joint parameters), if it loads.
+fn folder_robot(dir: &Path) -> Option<Robot> {
+    let folder = SweepDir::new(dir);
+    let mut base = crate::scenario::Scenario::load(&folder.base(), &[]).ok()?;
+    base.scenario.robot.urdf = Some(folder.urdf());
+    crate::scenario::load_robot(&base).ok().map(|(robot, _)| robot)
+}
+
 fn write_report(dir: &Path, plan: &PlanInfo, rows: &[Row]) -> Result<(), SweepError> {
     let staging = crate::io::output::Staging::prepare(&dir.join("report"), 1 << 20)?;
-    let numeric = |row: &Row, p: &str| row.entry.parameters.get(p).and_then(|v| v.as_f64());
+    let robot = folder_robot(dir);
     let value = |row: &Row, key: &str| row.summary.as_ref().and_then(|s| metric(s, key).as_f64());
     let shown = [
-        ("convergence_step", "control step"),
-        ("max_relative_error_after_step_100_m", "m"),
-        ("min_arm_arm_distance_m", "m"),
-        ("collision_count", "episodes"),
+        ("convergence_step", "convergence step (control step)"),
+        ("max_relative_error_after_step_100_m", "max |e_p| after step 100 (m)"),
+        ("min_arm_arm_distance_m", "min arm-arm distance (m)"),
+        ("collision_count", "collisions (episodes)"),
     ];
     for p in &plan.parameters {
-        if !rows.iter().any(|r| numeric(r, p).is_some()) {
+        let axis = ParameterAxis::of(p, rows, robot.as_ref());
+        if !rows.iter().any(|r| axis.x(r, p).is_some()) {
             continue;
         }
         let panels: Vec<Panel> = shown
             .iter()
-            .map(|(key, unit)| Panel {
+            .map(|(key, label)| Panel {
                 title: key.to_string(),
-                x_label: p.clone(),
-                y_label: unit.to_string(),
+                x_label: axis.label.clone(),
+                y_label: label.to_string(),
                 series: vec![Series::new(
                     *key,
-                    rows.iter().filter_map(|r| Some((numeric(r, p)?, value(r, key)?))).collect(),
+                    rows.iter().filter_map(|r| Some((axis.x(r, p)?, value(r, key)?))).collect(),
                 )],
                 scatter: true,
                 point_size: 4,
+                x_categories: axis.categories.clone(),
+                y_integer: matches!(*key, "convergence_step" | "collision_count"),
                 ..Panel::default()
             })
             .collect();
@@ -208,6 +305,7 @@ fn write_report(dir: &Path, plan: &PlanInfo, rows: &[Row]) -> Result<(), SweepEr
         plan.axes.iter().filter(|(paths, _)| paths.len() == 1).map(|(paths, _)| &paths[0]).collect();
     if grid.len() == 2 && plan.parameters.len() == 2 {
         let (px, py) = (grid[0], grid[1]);
+        let (ax, ay) = (ParameterAxis::of(px, rows, robot.as_ref()), ParameterAxis::of(py, rows, robot.as_ref()));
         let class = |r: &Row| match (&r.record, r.summary.as_ref().and_then(|s| s["collision_count"].as_u64())) {
             (Some(rec), Some(0)) if rec.status == "completed" => 0,
             (Some(rec), Some(_)) if rec.status == "completed" => 1,
@@ -219,20 +317,25 @@ fn write_report(dir: &Path, plan: &PlanInfo, rows: &[Row]) -> Result<(), SweepEr
             .map(|(k, name)| {
                 Series::new(
                     *name,
-                    rows.iter()
-                        .filter(|r| class(r) == k)
-                        .filter_map(|r| Some((numeric(r, px)?, numeric(r, py)?)))
-                        .collect(),
+                    rows.iter().filter(|r| class(r) == k).filter_map(|r| Some((ax.x(r, px)?, ay.x(r, py)?))).collect(),
                 )
             })
             .collect();
+        // a categorical y axis is drawn as numbered rows (one category a row)
+        let y_label = if ay.categories.is_empty() {
+            ay.label.clone()
+        } else {
+            let named: Vec<String> = ay.categories.iter().enumerate().map(|(k, c)| format!("{k} {c}")).collect();
+            format!("{py}: {}", named.join(", "))
+        };
         let panel = Panel {
             title: "collision-free region".into(),
-            x_label: px.clone(),
-            y_label: py.clone(),
+            x_label: ax.label.clone(),
+            y_label,
             series,
             scatter: true,
             point_size: 6,
+            x_categories: ax.categories.clone(),
             ..Panel::default()
         };
         staging
@@ -240,4 +343,38 @@ fn write_report(dir: &Path, plan: &PlanInfo, rows: &[Row]) -> Result<(), SweepEr
     }
     staging.commit()?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn shipped_robot() -> Robot {
+        let names = crate::robot::RobotNames::default();
+        Robot::from_urdf_str(crate::scenario::BUILT_IN_URDF, Path::new("urdf/dacr.urdf"), &names).unwrap()
+    }
+
+    #[test]
+    fn a_varied_parameter_has_its_unit_from_the_schema_and_the_robot() {
+        let robot = shipped_robot();
+        for (path, unit) in [
+            ("rail_speed", Some("m/s")),
+            ("controller.null_space_gain", Some("1/s")),
+            ("controller.damping", Some("dimensionless")),
+            ("mode", None),
+            ("start_offsets.right", Some("s")),
+            ("clearance.arm_arm", Some("m")),
+            ("laneway.face", Some("m")),
+            // (q2, q3, a3, ...): column 2 is left_boom, a length; column 0 left_yaw, an angle
+            ("trajectory.points.1.2", Some("m")),
+            ("trajectory.points.1.0", Some("rad")),
+            ("robot.joint_limits.left_boom.upper", Some("m")),
+            ("robot.joint_limits.left_yaw.lower", Some("rad")),
+            ("trajectory.segment_steps.0", Some("control steps")),
+        ] {
+            assert_eq!(unit_of(path, Some(&robot)), unit, "{path}");
+        }
+        assert_eq!(unit_of("robot.joint_limits.left_boom.upper", None), Some("m or rad"), "no robot");
+        assert_eq!(with_unit("rail_speed", Some("m/s")), "rail_speed (m/s)");
+    }
 }

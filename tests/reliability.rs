@@ -176,11 +176,18 @@ fn the_same_scenario_gives_the_same_bytes_run_twice_in_parallel_and_inside_a_swe
             .status
             .success()
     );
+    // run 0000 is the file with start_offsets.right = 0.0, as its summary's overrides say
+    let c = scratch("twice-c");
+    let set = ["scenario", "collision_synchronous_swing.ron", "--set", "start_offsets.right=0.0", "--quiet", "--out"];
+    assert!(dacr(&[&set[..], &[c.to_str().unwrap()]].concat()).status.success());
     for f in files {
         let inside = std::fs::read(sweep_dir.join("runs/0000").join(f)).unwrap();
-        assert_eq!(inside, std::fs::read(a.join(f)).unwrap(), "{f} differs inside a sweep");
+        assert_eq!(inside, std::fs::read(c.join(f)).unwrap(), "{f} differs inside a sweep");
+        if f != "summary.json" {
+            assert_eq!(inside, std::fs::read(a.join(f)).unwrap(), "{f} differs from the file's run");
+        }
     }
-    for d in [a, b, sweep_dir] {
+    for d in [a, b, c, sweep_dir] {
         let _ = std::fs::remove_dir_all(d);
     }
     let _ = std::fs::remove_file(sweep_file);

@@ -339,34 +339,33 @@ fn round_cell(size: f64) -> f64 {
 /// Two clouds seen along one axis as an occupancy raster: the cells the head centres of
 /// both, of the first only and of the second only fall in, each class in its colour.
 fn overlay(clouds: [&[[f32; 3]]; 2], (x, y): (usize, usize), classes: [(&str, [u8; 3]); 3]) -> Raster {
-    let points: Vec<Vec<(f64, f64)>> =
-        clouds.iter().map(|c| c.iter().map(|p| (p[x] as f64, p[y] as f64)).collect()).collect();
-    let mut lo = (f64::INFINITY, f64::INFINITY);
-    let mut hi = (f64::NEG_INFINITY, f64::NEG_INFINITY);
-    for &(a, b) in points.iter().flatten() {
-        lo = (lo.0.min(a), lo.1.min(b));
-        hi = (hi.0.max(a), hi.1.max(b));
+    let mut lo = (f32::INFINITY, f32::INFINITY);
+    let mut hi = (f32::NEG_INFINITY, f32::NEG_INFINITY);
+    for p in clouds.iter().flat_map(|c| c.iter()) {
+        lo = (lo.0.min(p[x]), lo.1.min(p[y]));
+        hi = (hi.0.max(p[x]), hi.1.max(p[y]));
     }
-    if lo.0 > hi.0 {
-        (lo, hi) = ((0.0, 0.0), (1.0, 1.0));
-    }
+    let (lo, hi) =
+        if lo.0 > hi.0 { ((0.0, 0.0), (1.0, 1.0)) } else { ((lo.0 as f64, lo.1 as f64), (hi.0 as f64, hi.1 as f64)) };
     let cell = round_cell(((hi.0 - lo.0).max(hi.1 - lo.1) / RASTER_CELLS).max(1e-3));
     // the grid on whole cells, so a cell's edges are round numbers
-    let grid = (((lo.0 / cell).floor() * cell, hi.0 + cell), ((lo.1 / cell).floor() * cell, hi.1 + cell));
-    let first = Raster::of_points(grid, cell, &[&points[0]]);
-    let second = Raster::of_points(grid, cell, &[&points[1]]);
-    let cells = first
-        .cells
-        .iter()
-        .zip(&second.cells)
-        .map(|(&a, &b)| match (a, b) {
-            (0, 0) => 0,
-            (_, 0) => 2,
-            (0, _) => 3,
-            _ => 1,
-        })
-        .collect();
-    Raster { cells, classes: classes.iter().map(|(name, colour)| (name.to_string(), *colour)).collect(), ..first }
+    let (x0, y0) = ((lo.0 / cell).floor() * cell, (lo.1 / cell).floor() * cell);
+    let nx = ((hi.0 + cell - x0) / cell).ceil() as usize;
+    let ny = ((hi.1 + cell - y0) / cell).ceil() as usize;
+    // bit 0: the first cloud reaches the cell, bit 1: the second
+    let mut reached = vec![0u8; nx * ny];
+    for (bit, cloud) in clouds.iter().enumerate() {
+        for p in cloud.iter() {
+            let (i, j) = (((p[x] as f64 - x0) / cell).floor(), ((p[y] as f64 - y0) / cell).floor());
+            if i >= 0.0 && j >= 0.0 && (i as usize) < nx && (j as usize) < ny {
+                reached[j as usize * nx + i as usize] |= 1 << bit;
+            }
+        }
+    }
+    // classes: 1 both, 2 the first only, 3 the second only
+    let cells = reached.iter().map(|&r| [0, 2, 3, 1][r as usize]).collect();
+    let classes = classes.iter().map(|(name, colour)| (name.to_string(), *colour)).collect();
+    Raster { x0, y0, cell, nx, ny, cells, classes }
 }
 
 /// Three views (top x-y, side x-z, front y-z) of two clouds, as occupancy rasters of

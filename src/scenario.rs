@@ -212,7 +212,7 @@ pub enum TrajectorySpec {
         /// Control steps on each segment (one fewer than points).
         segment_steps: Vec<u32>,
         /// Add the paper's virtual-link yaw turn −atan(s / L1) to both yaw references as
-        /// the rail advances (its mode-2 model; see the README) (default: false).
+        /// the rail advances (its mode-2 model; see docs/paper-comparison.md) (default: false).
         #[serde(default)]
         paper_virtual_link: bool,
     },
@@ -273,7 +273,7 @@ pub struct InitialSpec {
     /// Rail position s, m (default: 0).
     pub rail: f64,
     /// Arm joints in column order without the rail; `None` starts on the path's first
-    /// point (default: (−0.5225, 0.6989, 4.6139, 0.5225, 0.6989, 4.6139), see the README).
+    /// point (default: (−0.5225, 0.6989, 4.6139, 0.5225, 0.6989, 4.6139), see docs/co-simulation.md).
     pub joints: Option<Vec<f64>>,
 }
 

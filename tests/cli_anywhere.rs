@@ -67,18 +67,21 @@ fn mode2_run_outside_the_repository_writes_the_same_bytes_as_inside() {
 }
 
 #[test]
-fn a_shipped_sweep_planned_outside_the_repository_is_the_sweep_planned_inside() {
-    let inside = scratch("anywhere-sweep-inside");
-    ok(&dacr(&["sweep", "plan", "scenarios/sweep_gains.ron", "--out", inside.to_str().unwrap()]));
+fn every_shipped_sweep_planned_outside_the_repository_is_the_sweep_planned_inside() {
     let elsewhere = scratch("anywhere-sweep-elsewhere");
     std::fs::create_dir_all(&elsewhere).unwrap();
-    ok(&dacr_in(&elsewhere, &["sweep", "plan", "sweep_gains.ron", "--out", "planned"]));
-    for file in ["manifest.jsonl", "plan.json", "base.ron", "robot.urdf"] {
-        let a = std::fs::read(inside.join(file)).unwrap();
-        let b = std::fs::read(elsewhere.join("planned").join(file)).unwrap();
-        assert!(a == b, "{file} differs between the shipped sweep file and scenarios/sweep_gains.ron");
+    for sweep in SCENARIOS.iter().filter(|f| f.name().starts_with("sweep")) {
+        let inside = scratch(&format!("anywhere-inside-{}", sweep.name()));
+        ok(&dacr(&["sweep", "plan", sweep.path, "--out", inside.to_str().unwrap()]));
+        let planned = elsewhere.join(sweep.name());
+        ok(&dacr_in(&elsewhere, &["sweep", "plan", sweep.name(), "--out", planned.to_str().unwrap()]));
+        for file in ["manifest.jsonl", "plan.json", "base.ron", "robot.urdf"] {
+            let a = std::fs::read(inside.join(file)).unwrap();
+            let b = std::fs::read(planned.join(file)).unwrap();
+            assert!(a == b, "{}: {file} differs between the built-in copy and the file", sweep.path);
+        }
+        let _ = std::fs::remove_dir_all(&inside);
     }
-    let _ = std::fs::remove_dir_all(&inside);
     let _ = std::fs::remove_dir_all(&elsewhere);
 }
 

@@ -1,32 +1,33 @@
 //! `dacr scenario FILE`: load, check, simulate, write the outputs, say the outcome.
 
 use std::io::IsTerminal;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
 use anyhow::Result;
+use dacr::ScenarioError;
 use dacr::io::output::Staging;
-use dacr::scenario::Scenario;
+use dacr::scenario::{Scenario, ScenarioFile};
 use dacr::sim::Outcome;
 use dacr::sim::model::Model;
 use dacr::sim::summary::Summary;
 
 #[derive(clap::Args)]
 pub struct ScenarioArgs {
-    /// The scenario file (RON), looked up in the current folder, then in scenarios/.
+    /// The scenario file (RON): the path as given, else scenarios/FILE in the current folder, else a shipped scenario of that name built into dacr.
     pub file: PathBuf,
-    /// Override a field by its dotted path, e.g. --set controller.damping=0.1 (repeatable).
+    /// Override a field by its dotted path, e.g. --set controller.damping=0.1, applied in order (repeatable; default: none).
     #[arg(long = "set", value_name = "PATH=VALUE")]
     pub set: Vec<String>,
-    /// Output folder (default: the scenario's `output`, else out/<name>).
-    #[arg(long)]
+    /// Output folder (default: the scenario's `output`, else out/<name> in the current folder).
+    #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
     /// No progress bar, only the outcome line.
     #[arg(long)]
     pub quiet: bool,
     /// Exit with status 3 if the run has an event of this kind (`proximity` also fails on
-    /// collisions).
+    /// collisions) (default: none, events do not change the exit status).
     #[arg(long, value_enum)]
     pub fail_on: Option<FailOn>,
     /// Write no report.html (the page with the checks, the figures and the 3-D replay).
@@ -41,13 +42,33 @@ pub enum FailOn {
     Proximity,
 }
 
-/// A scenario file as given, else the same name in scenarios/.
-pub(crate) fn find_scenario(file: &std::path::Path) -> PathBuf {
-    if file.exists() || file.is_absolute() {
-        return file.to_path_buf();
+/// The scenario named on the command line (as given, in scenarios/, or shipped), read
+/// with its overrides; a sweep file given instead is refused, naming the command it is for.
+pub(crate) fn load(name: &Path, set: &[String], command: &str) -> Result<ScenarioFile> {
+    let source = dacr::shipped::find(name)?;
+    Scenario::load_source(&source, set).map_err(|e| match e {
+        ScenarioError::Syntax { .. } if source.text().is_ok_and(|text| dacr::sweep::plan::is_sweep_file(&text)) => {
+            anyhow::anyhow!(
+                "{}: this is a sweep file (a base scenario and the parameters to vary), not a scenario: \
+                 `dacr {command}` takes a scenario; run the sweep with `dacr sweep {}`",
+                source.shown().display(),
+                name.display()
+            )
+        }
+        e => e.into(),
+    })
+}
+
+/// A run as the outcome line names it: `mode2`, or `mode2 --set mode=Mode1` with the
+/// overrides as they could be typed again (quoted where a shell would split them).
+fn shown_run(name: &str, overrides: &[String]) -> String {
+    let mut shown = name.to_string();
+    for item in overrides {
+        let plain = item.chars().all(|c| c.is_ascii_alphanumeric() || "_.,=+-:/".contains(c));
+        let item = if plain { item.clone() } else { format!("'{}'", item.replace('\'', r"'\''")) };
+        shown.push_str(&format!(" --set {item}"));
     }
-    let shipped = std::path::Path::new("scenarios").join(file);
-    if shipped.exists() { shipped } else { file.to_path_buf() }
+    shown
 }
 
 /// Wall-clock times of one `dacr scenario` run (timing.json; never in summary.json).
@@ -62,12 +83,13 @@ struct Timing {
 
 pub fn run(args: &ScenarioArgs) -> Result<ExitCode> {
     let start = Instant::now();
-    let file = find_scenario(&args.file);
-    let source = Scenario::load(&file, &args.set)?;
+    let source = load(&args.file, &args.set, "scenario")?;
     let model = Model::build(&source)?;
     let target = args.out.clone().unwrap_or_else(|| model.output.clone());
     let staging = Staging::prepare(&target, dacr::sim::outputs::expected_size(&model))?;
     let loaded = start.elapsed().as_secs_f64();
+    // what runs: the scenario's name and the overrides that changed it
+    let what = shown_run(&model.name, &args.set);
 
     // simulate, with a progress bar on a terminal
     let bar = (!args.quiet && std::io::stdout().is_terminal()).then(|| {
@@ -80,7 +102,7 @@ pub fn run(args: &ScenarioArgs) -> Result<ExitCode> {
                 .expect("a valid template")
                 .progress_chars("=> "),
         );
-        bar.set_prefix(model.name.clone());
+        bar.set_prefix(what.clone());
         bar
     });
     let simulate_start = Instant::now();
@@ -98,7 +120,7 @@ pub fn run(args: &ScenarioArgs) -> Result<ExitCode> {
 
     // outputs, swapped in whole
     let write_start = Instant::now();
-    let summary = Summary::of(&model, &run);
+    let summary = Summary::of(&model, &run).with_overrides(&args.set);
     if let Err(e) = dacr::sim::outputs::write(&model, &run, &summary, &staging) {
         staging.abandon();
         return Err(e.into());
@@ -142,8 +164,7 @@ pub fn run(args: &ScenarioArgs) -> Result<ExitCode> {
     match &run.outcome {
         Outcome::Completed => {
             say!(
-                "{}: completed {} control steps ({:.1} s simulated, {} physics steps) in {:.3} s; {converged}{tail}{clearances} -> {}",
-                model.name,
+                "{what}: completed {} control steps ({:.1} s simulated, {} physics steps) in {:.3} s; {converged}{tail}{clearances} -> {}",
                 summary.control_steps,
                 summary.sim_time_s,
                 summary.physics_steps,
@@ -159,12 +180,26 @@ pub fn run(args: &ScenarioArgs) -> Result<ExitCode> {
         }
         Outcome::Failed { step, t, cause } => {
             say!(
-                "{}: FAILED at control step {step} (t = {t:.2} s): {cause}; the {} samples before it are in {}",
-                model.name,
+                "{what}: FAILED at control step {step} (t = {t:.2} s): {cause}; the {} samples before it are in {}",
                 run.samples.len(),
                 out.display()
             );
             Ok(ExitCode::from(1))
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_outcome_line_names_the_run_with_its_overrides_as_they_could_be_typed_again() {
+        assert_eq!(shown_run("mode2", &[]), "mode2");
+        let overrides = ["mode=Mode1".to_string(), "laneway=(width: 12.0)".to_string(), "name=it's".to_string()];
+        assert_eq!(
+            shown_run("mode2", &overrides),
+            r"mode2 --set mode=Mode1 --set 'laneway=(width: 12.0)' --set 'name=it'\''s'"
+        );
     }
 }

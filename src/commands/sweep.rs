@@ -8,64 +8,95 @@ use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
 use anyhow::{Result, bail};
-use dacr::sweep::run::Shard;
+use dacr::scenario::Scenario;
+use dacr::sweep::SweepError;
+use dacr::sweep::run::{RunOptions, Shard};
 
 #[derive(clap::Args)]
 #[command(args_conflicts_with_subcommands = true)]
 pub struct SweepArgs {
     #[command(subcommand)]
     pub action: Option<SweepAction>,
-    /// The sweep file (RON) to plan, run and merge here.
+    /// The sweep file (RON) to plan, run and merge here, found as for `sweep plan` (required without a subcommand).
     pub file: Option<PathBuf>,
-    /// The sweep folder (default: out/<sweep file's stem>).
-    #[arg(long)]
+    /// The sweep folder (default: out/<the sweep file's stem> in the current folder).
+    #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
-    /// Runs at a time (default: all cores).
-    #[arg(long)]
+    /// Runs at a time, one physics world a thread (default: all cores).
+    #[arg(long, value_name = "K")]
     pub jobs: Option<usize>,
     /// Write each run's report.html too (the merged report/report.html is always written).
     #[arg(long)]
     pub reports: bool,
 }
 
+/// What `--accept-mixed` says, on `run` and `merge`.
+const ACCEPT_MIXED: &str = "Accept runs made by another program than the one that planned the sweep (a rebuilt or another copy of dacr), recording each run's program in results.csv (default: refuse them)";
+
 #[derive(clap::Subcommand)]
 pub enum SweepAction {
-    /// Expand a sweep file into DIR/manifest.jsonl, one fully resolved run a line.
+    /// Expand a sweep file into a sweep folder: DIR/manifest.jsonl (one fully resolved run a line), plan.json, base.ron and robot.urdf.
     Plan {
+        /// The sweep file (RON): the path as given, else scenarios/FILE in the current folder, else a shipped sweep file built into dacr.
         file: PathBuf,
-        #[arg(long)]
+        /// The sweep folder to write (default: out/<the sweep file's stem> in the current folder); planning the same sweep into it again changes nothing.
+        #[arg(long, value_name = "DIR")]
         out: Option<PathBuf>,
     },
     /// Run the runs of one shard into DIR/runs/<id>/, skipping those already done.
     Run {
+        /// The sweep folder made by `dacr sweep plan`.
         dir: PathBuf,
-        /// Runs at a time (default: all cores).
-        #[arg(long)]
+        /// Runs at a time, one physics world a thread (default: all cores).
+        #[arg(long, value_name = "K")]
         jobs: Option<usize>,
-        /// I/N, or N with I from SLURM_ARRAY_TASK_ID or JOB_COMPLETION_INDEX (default: all runs).
-        #[arg(long)]
+        /// Shard I of N (run i belongs to shard i mod N), as I/N, or N with I from SLURM_ARRAY_TASK_ID or JOB_COMPLETION_INDEX (default: a Slurm array's SLURM_ARRAY_TASK_ID of SLURM_ARRAY_TASK_COUNT, else all runs).
+        #[arg(long, value_name = "I/N")]
         shard: Option<String>,
         /// Write each run's report.html too (runs done without one are run again).
         #[arg(long)]
         reports: bool,
+        #[arg(long, help = ACCEPT_MIXED)]
+        accept_mixed: bool,
     },
-    /// Check completeness and write DIR/results.csv and DIR/report/.
-    Merge { dir: PathBuf },
+    /// Check every run against the manifest and write DIR/results.csv and DIR/report/.
+    Merge {
+        /// The sweep folder made by `dacr sweep plan` and run by `dacr sweep run`.
+        dir: PathBuf,
+        #[arg(long, help = ACCEPT_MIXED)]
+        accept_mixed: bool,
+    },
 }
 
 fn default_dir(file: &Path, out: &Option<PathBuf>) -> PathBuf {
     out.clone().unwrap_or_else(|| Path::new("out").join(file.file_stem().unwrap_or_default()))
 }
 
-fn find(file: &Path) -> PathBuf {
-    if file.exists() { file.to_path_buf() } else { Path::new("scenarios").join(file) }
+/// Plans the sweep file named on the command line (as given, in scenarios/, or shipped)
+/// into `dir`; a scenario given instead is refused, naming the command it is for.
+fn plan(file: &Path, dir: &Path) -> Result<dacr::sweep::plan::Planned> {
+    let source = dacr::shipped::find(file)?;
+    dacr::sweep::plan::plan_source(&source, dir).map_err(|e| match e {
+        SweepError::Syntax { .. }
+            if source.text().is_ok_and(|text| Scenario::from_ron_str(&text, &source.shown(), &[]).is_ok()) =>
+        {
+            anyhow::anyhow!(
+                "{}: this is a scenario, not a sweep file: run it with `dacr scenario {}`; to sweep it, \
+                 name it as the base of a sweep file: Sweep(base: \"{}\", vary: [Grid(path: \"rail_speed\", values: [0.01, 0.02])])",
+                source.shown().display(),
+                file.display(),
+                file.display()
+            )
+        }
+        e => e.into(),
+    })
 }
 
 pub fn run(args: &SweepArgs) -> Result<ExitCode> {
     match &args.action {
         Some(SweepAction::Plan { file, out }) => {
             let dir = default_dir(file, out);
-            let planned = dacr::sweep::plan::plan(&find(file), &dir)?;
+            let planned = plan(file, &dir)?;
             say!(
                 "{}: {} runs planned -> {}",
                 planned.info.name,
@@ -74,25 +105,25 @@ pub fn run(args: &SweepArgs) -> Result<ExitCode> {
             );
             Ok(ExitCode::SUCCESS)
         }
-        Some(SweepAction::Run { dir, jobs, shard, reports }) => {
+        Some(SweepAction::Run { dir, jobs, shard, reports, accept_mixed }) => {
             let shard =
                 Shard::from_args(shard.as_deref(), &|name| std::env::var(name).ok()).map_err(anyhow::Error::msg)?;
-            run_shard(dir, shard, *jobs, *reports)?;
+            run_shard(dir, shard, *jobs, RunOptions { reports: *reports, accept_mixed: *accept_mixed })?;
             Ok(ExitCode::SUCCESS)
         }
-        Some(SweepAction::Merge { dir }) => merge(dir),
+        Some(SweepAction::Merge { dir, accept_mixed }) => merge(dir, *accept_mixed),
         None => {
             let Some(file) = &args.file else { bail!("give a sweep file, or one of plan, run, merge (see --help)") };
             let dir = default_dir(file, &args.out);
-            let planned = dacr::sweep::plan::plan(&find(file), &dir)?;
+            let planned = plan(file, &dir)?;
             say!("{}: {} runs planned in {}", planned.info.name, planned.info.runs, dir.display());
-            run_shard(&dir, Shard::ALL, args.jobs, args.reports)?;
-            merge(&dir)
+            run_shard(&dir, Shard::ALL, args.jobs, RunOptions { reports: args.reports, accept_mixed: false })?;
+            merge(&dir, false)
         }
     }
 }
 
-fn run_shard(dir: &Path, shard: Shard, jobs: Option<usize>, reports: bool) -> Result<()> {
+fn run_shard(dir: &Path, shard: Shard, jobs: Option<usize>, options: RunOptions) -> Result<()> {
     let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     let start = Instant::now();
     let terminal = std::io::stderr().is_terminal();
@@ -106,7 +137,6 @@ fn run_shard(dir: &Path, shard: Shard, jobs: Option<usize>, reports: bool) -> Re
         bar
     });
     let last_line = Mutex::new(Instant::now());
-    let options = dacr::sweep::run::RunOptions { reports };
     let report = dacr::sweep::run::run_shard_with(dir, shard, jobs, options, &|done, failed, skipped, total| {
         let finished = done + failed + skipped;
         if let Some(bar) = &bar {
@@ -147,14 +177,23 @@ fn run_shard(dir: &Path, shard: Shard, jobs: Option<usize>, reports: bool) -> Re
     Ok(())
 }
 
-fn merge(dir: &Path) -> Result<ExitCode> {
-    let merged = dacr::sweep::merge::merge(dir)?;
+fn merge(dir: &Path, accept_mixed: bool) -> Result<ExitCode> {
+    let merged = dacr::sweep::merge::merge_mixed(dir, accept_mixed)?;
     say!(
         "sweep merge: {} of {} runs completed -> {}",
         merged.completed,
         merged.runs,
         dir.join("results.csv").display()
     );
+    if !merged.mixed.is_empty() {
+        let ids: Vec<&str> = merged.mixed.iter().map(|(id, _)| id.as_str()).collect();
+        say!(
+            "accepted (--accept-mixed) {} run(s) made by another program than the one that planned the sweep ({}): {}; each run's program is in results.csv's program_sha256",
+            ids.len(),
+            merged.planned_program,
+            ids.join(" ")
+        );
+    }
     if !merged.missing.is_empty() {
         say!("missing ({}): {}", merged.missing.len(), merged.missing.join(" "));
     }

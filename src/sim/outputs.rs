@@ -8,7 +8,7 @@ use crate::io::output::{ReportError, Staging};
 use crate::io::plot::{Panel, PlotError, Series, panels_svg, paths_3d_svg};
 use crate::sim::Run;
 use crate::sim::model::Model;
-use crate::sim::summary::{CONVERGENCE_THRESHOLD_M, Summary};
+use crate::sim::summary::{CONVERGENCE_THRESHOLD_M, Summary, on_step, step_time};
 
 /// Bytes a run's outputs take, roughly, for the disk check before it starts (its
 /// report.html included).
@@ -38,7 +38,8 @@ pub fn timeseries_csv(model: &Model, run: &Run) -> String {
     }
     out.push('\n');
     for s in &run.samples {
-        let _ = write!(out, "{},{}", s.step, s.t);
+        // the time from the step index, without the float noise of k × period
+        let _ = write!(out, "{},{}", s.step, step_time(s.step, model.control_period));
         for values in [&s.q_desired, &s.q, &s.q_dot_command] {
             for v in values.iter() {
                 let _ = write!(out, ",{v}");
@@ -64,8 +65,9 @@ pub fn timeseries_csv(model: &Model, run: &Run) -> String {
     out
 }
 
-/// The monitor's episodes, one row each, by start time.
-pub fn events_csv(run: &Run) -> String {
+/// The monitor's episodes, one row each, by start time; times on the physics steps.
+pub fn events_csv(model: &Model, run: &Run) -> String {
+    let time = |t: f64| on_step(t, model.physics_step);
     let mut out = String::from(
         "start_s,end_s,kind,between,link_a,link_b_or_surface,signed_distance_m,at_s,point_a_x,point_a_y,point_a_z,point_b_x,point_b_y,point_b_z\n",
     );
@@ -74,13 +76,13 @@ pub fn events_csv(run: &Run) -> String {
         let _ = write!(
             out,
             "{},{},{},{between},{},{},{},{}",
-            e.start,
-            e.end,
+            time(e.start),
+            time(e.end),
             e.kind.name(),
             e.link,
             e.other,
             e.distance,
-            e.at
+            time(e.at)
         );
         for v in e.point.iter().chain(&e.other_point) {
             let _ = write!(out, ",{v}");
@@ -98,16 +100,17 @@ pub fn figures(model: &Model, run: &Run) -> Result<Vec<(String, String)>, PlotEr
         samples.iter().map(|s| (s.step as f64, f(s))).collect()
     };
     let unit = |d: usize| match robot.dofs[d].kind {
-        crate::robot::JointKind::Prismatic => ("m", "m/s"),
-        _ => ("rad", "rad/s"),
+        crate::robot::JointKind::Prismatic => ("length (m)", "rate (m/s)"),
+        _ => ("angle (rad)", "rate (rad/s)"),
     };
+    let step_axis = format!("control step ({} s each)", model.control_period);
     let mut figures = Vec::new();
 
     // Figure 12: the controlled joint rates
     let rates: Vec<Panel> = (0..robot.ndofs())
         .map(|d| Panel {
             title: robot.dofs[d].name.clone(),
-            x_label: "control step".into(),
+            x_label: step_axis.clone(),
             y_label: unit(d).1.into(),
             series: vec![Series::new("commanded", steps(&|s| s.q_dot_command[d]))],
             ..Panel::default()
@@ -122,7 +125,7 @@ pub fn figures(model: &Model, run: &Run) -> Result<Vec<(String, String)>, PlotEr
     let joints: Vec<Panel> = (0..robot.ndofs())
         .map(|d| Panel {
             title: robot.dofs[d].name.clone(),
-            x_label: "control step".into(),
+            x_label: step_axis.clone(),
             y_label: unit(d).0.into(),
             series: vec![
                 Series::new("desired", steps(&|s| s.q_desired[d])),
@@ -138,8 +141,8 @@ pub fn figures(model: &Model, run: &Run) -> Result<Vec<(String, String)>, PlotEr
     let relative: Vec<Panel> = (0..3)
         .map(|i| Panel {
             title: format!("relative position {}", axes[i]),
-            x_label: "control step".into(),
-            y_label: "m".into(),
+            x_label: step_axis.clone(),
+            y_label: format!("{} (m)", axes[i]),
             series: vec![
                 Series::new("desired X_Rd", steps(&|s| s.relative_desired[i])),
                 Series::new("measured X_R", steps(&|s| s.relative_measured[i])),
@@ -156,24 +159,37 @@ pub fn figures(model: &Model, run: &Run) -> Result<Vec<(String, String)>, PlotEr
         )?,
     ));
 
-    // Figure 15: the relative position error
-    let error = Panel {
+    // Figure 15: the relative position error, then its size on a log scale, where the
+    // centimetre left after convergence and the threshold show
+    let components = Panel {
         title: "e = X_Rd - X_R".into(),
-        x_label: "control step".into(),
-        y_label: "m".into(),
+        x_label: step_axis.clone(),
+        y_label: "error (m)".into(),
         series: vec![
             Series::new("e_x", steps(&|s| s.error[0])),
             Series::new("e_y", steps(&|s| s.error[1])),
             Series::new("e_z", steps(&|s| s.error[2])),
-            Series::new("|e_p|", steps(&|s| s.position_error)),
-        ],
-        levels: vec![
-            (format!("+{CONVERGENCE_THRESHOLD_M} m"), CONVERGENCE_THRESHOLD_M),
-            (format!("-{CONVERGENCE_THRESHOLD_M} m"), -CONVERGENCE_THRESHOLD_M),
         ],
         ..Panel::default()
     };
-    figures.push(("fig15_relative_error.svg".into(), panels_svg("Relative position error (Fig. 15)", &[error], 1)?));
+    let summary = Summary::of(model, run);
+    let converged = match (summary.convergence_step, summary.max_relative_error_after_convergence_m) {
+        (Some(k), Some(e)) => format!("below {CONVERGENCE_THRESHOLD_M} m from step {k} on, at most {e:.4} m"),
+        _ => format!("not below {CONVERGENCE_THRESHOLD_M} m for good"),
+    };
+    let size = Panel {
+        title: format!("|e_p|, log scale: {converged}"),
+        x_label: step_axis.clone(),
+        y_label: "|e_p| (m)".into(),
+        series: vec![Series::new("|e_p|", steps(&|s| s.position_error))],
+        levels: vec![(format!("convergence threshold {CONVERGENCE_THRESHOLD_M} m"), CONVERGENCE_THRESHOLD_M)],
+        log_y: true,
+        ..Panel::default()
+    };
+    figures.push((
+        "fig15_relative_error.svg".into(),
+        panels_svg("Relative position error (Fig. 15)", &[components, size], 1)?,
+    ));
 
     // Figure 16: both heads' paths
     let path = |arm: usize, desired: bool| -> Vec<[f64; 3]> {
@@ -185,15 +201,21 @@ pub fn figures(model: &Model, run: &Run) -> Result<Vec<(String, String)>, PlotEr
         ("right head, desired".to_string(), path(1, true)),
         ("right head, measured".to_string(), path(1, false)),
     ];
-    figures
-        .push(("fig16_head_paths.svg".into(), paths_3d_svg("Cutter-head paths in the root frame (Fig. 16)", &paths)?));
+    figures.push((
+        "fig16_head_paths.svg".into(),
+        paths_3d_svg(
+            "Cutter-head paths in the root frame, one scale on every axis (Fig. 16)",
+            ["x along the rail (m)", "y to the left (m)", "z up (m)"],
+            &paths,
+        )?,
+    ));
 
     // the smallest distances over time, with the clearances
     let series = &run.monitor.series;
     let mut panels = vec![Panel {
         title: "closest left-arm link to a right-arm link".into(),
         x_label: "t (s)".into(),
-        y_label: "m".into(),
+        y_label: "distance (m)".into(),
         series: vec![
             Series::new("min arm-arm distance", series.iter().map(|s| (s.t, s.arm_arm)).collect()),
             Series::new("min arm-platform distance", series.iter().map(|s| (s.t, s.arm_platform)).collect()),
@@ -205,7 +227,7 @@ pub fn figures(model: &Model, run: &Run) -> Result<Vec<(String, String)>, PlotEr
         panels.push(Panel {
             title: "closest arm link to the laneway".into(),
             x_label: "t (s)".into(),
-            y_label: "m".into(),
+            y_label: "distance (m)".into(),
             series: vec![Series::new(
                 "min arm-wall distance",
                 series.iter().filter_map(|s| s.arm_wall.map(|w| (s.t, w))).collect(),
@@ -221,7 +243,7 @@ pub fn figures(model: &Model, run: &Run) -> Result<Vec<(String, String)>, PlotEr
 /// Writes the run's files into `staging`.
 pub fn write(model: &Model, run: &Run, summary: &Summary, staging: &Staging) -> Result<(), ReportError> {
     staging.write("timeseries.csv", timeseries_csv(model, run).as_bytes())?;
-    staging.write("events.csv", events_csv(run).as_bytes())?;
+    staging.write("events.csv", events_csv(model, run).as_bytes())?;
     for (name, svg) in figures(model, run)? {
         staging.write(&name, svg.as_bytes())?;
     }

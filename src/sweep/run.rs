@@ -93,6 +93,9 @@ pub struct RunOptions {
     /// Write each run's report.html (off by default: a thousand runs would carry a
     /// thousand copies of the viewer). A run already done without one is run again.
     pub reports: bool,
+    /// Run a sweep planned by another program (a rebuilt or other copy of dacr), each run
+    /// recording its own program (off by default: the results of two builds never mix).
+    pub accept_mixed: bool,
 }
 
 /// The run's resolved scenario: the folder's base with the run's parameters.
@@ -104,6 +107,18 @@ pub fn scenario_of(base: &Scenario, entry: &ManifestEntry) -> Result<Scenario, S
     Ok(scenario)
 }
 
+/// A run's parameters as the `--set PATH=VALUE` overrides that make the run from its base.
+pub fn overrides_of(entry: &ManifestEntry) -> Vec<String> {
+    entry
+        .parameters
+        .iter()
+        .map(|(path, value)| match value {
+            serde_json::Value::String(word) => format!("{path}={word}"),
+            other => format!("{path}={other}"),
+        })
+        .collect()
+}
+
 fn execute(dir: &SweepDir, base: &Scenario, entry: &ManifestEntry, program: &str, options: RunOptions) -> Outcomes {
     let record = |status: &str, reason: Option<String>| RunRecord {
         id: entry.id.clone(),
@@ -112,6 +127,8 @@ fn execute(dir: &SweepDir, base: &Scenario, entry: &ManifestEntry, program: &str
         scenario_hash: entry.scenario_hash.clone(),
         urdf_hash: entry.urdf_hash.clone(),
         program_hash: program.to_string(),
+        summary_hash: None,
+        events_hash: None,
     };
     let attempt = crate::io::guard::catch(|| {
         let scenario = scenario_of(base, entry)?;
@@ -126,11 +143,11 @@ fn execute(dir: &SweepDir, base: &Scenario, entry: &ManifestEntry, program: &str
             ));
         }
         let run = crate::sim::run(&model, &mut |_| {});
-        let summary = Summary::of(&model, &run);
+        let summary = Summary::of(&model, &run).with_overrides(&overrides_of(entry));
         let report = options.reports.then(|| crate::sim::report::html(&model, &run, &summary));
         Ok::<_, String>((
             summary,
-            crate::sim::outputs::events_csv(&run),
+            crate::sim::outputs::events_csv(&model, &run),
             crate::sim::outputs::timeseries_csv(&model, &run),
             run.outcome,
             report,
@@ -169,12 +186,17 @@ fn execute(dir: &SweepDir, base: &Scenario, entry: &ManifestEntry, program: &str
     }
 }
 
-/// Whether `runs/<id>/` holds a whole result for this entry from this program: run.json
-/// with the entry's hashes and this program's, and (unless the run failed before it
-/// simulated) a summary.json that parses, is whole and has run.json's status. Anything
-/// less is run again, its folder replaced whole.
-pub fn is_done(dir: &SweepDir, entry: &ManifestEntry, program: &str) -> bool {
-    matches!(dir.result(entry), RunResult::Done { record, .. } if record.program_hash == program)
+/// Whether `runs/<id>/` holds a whole result for this entry: run.json with the entry's
+/// hashes, the program that planned the sweep among them (with `accept_mixed`, any
+/// program), and (unless the run failed before it simulated) a summary.json that parses,
+/// is whole, has run.json's status and is the file the run wrote. Anything less is run
+/// again, its folder replaced whole.
+pub fn is_done(dir: &SweepDir, entry: &ManifestEntry, accept_mixed: bool) -> bool {
+    match dir.result(entry) {
+        RunResult::Done { .. } => true,
+        RunResult::OtherProgram { .. } => accept_mixed,
+        RunResult::Missing | RunResult::Corrupt(_) => false,
+    }
 }
 
 /// The scenario hash of a run as the planner computed it: the folder's URDF named as
@@ -188,12 +210,15 @@ fn planned_hash(scenario: &Scenario) -> String {
 fn write(dir: &SweepDir, outcomes: &Outcomes) -> Result<(), SweepError> {
     let report_size = outcomes.report.as_ref().map_or(0, |r| r.len());
     let staging = Staging::prepare(&dir.run(&outcomes.record.id), 512 * 1024 + report_size)?;
+    let mut record = outcomes.record.clone();
     if let Some(summary) = &outcomes.summary {
         let json = serde_json::to_string_pretty(summary).expect("a summary serialises") + "\n";
         staging.write("summary.json", json.as_bytes())?;
+        record.summary_hash = Some(super::content_hash(json.as_bytes()));
     }
     if let Some(events) = &outcomes.events {
         staging.write("events.csv", events.as_bytes())?;
+        record.events_hash = Some(super::content_hash(events.as_bytes()));
     }
     if let Some(timeseries) = &outcomes.timeseries {
         staging.write("timeseries.csv", timeseries.as_bytes())?;
@@ -201,15 +226,16 @@ fn write(dir: &SweepDir, outcomes: &Outcomes) -> Result<(), SweepError> {
     if let Some(report) = &outcomes.report {
         staging.write(crate::sim::report::FILE_NAME, report.as_bytes())?;
     }
-    // run.json last: with it the run counts as done
-    let record = serde_json::to_string_pretty(&outcomes.record).expect("a record serialises") + "\n";
+    // run.json last, with the hashes of what it vouches for: with it the run counts as done
+    let record = serde_json::to_string_pretty(&record).expect("a record serialises") + "\n";
     staging.write("run.json", record.as_bytes())?;
     staging.commit()?;
     Ok(())
 }
 
-/// Runs a shard of the sweep in `dir`, `jobs` at a time. `progress(done, failed,
-/// skipped, total)` is called as runs finish.
+/// Runs a shard of the sweep in `dir`, `jobs` at a time, with the program that planned
+/// it (see [`run_shard_with`]). `progress(done, failed, skipped, total)` is called as
+/// runs finish.
 pub fn run_shard(
     dir: &Path,
     shard: Shard,
@@ -219,7 +245,12 @@ pub fn run_shard(
     run_shard_with(dir, shard, jobs, RunOptions::default(), progress)
 }
 
-/// `run_shard` with options (each run's report.html).
+/// Runs a shard of the sweep in `dir` with options. A program other than the one that
+/// planned the sweep (a rebuilt or other copy of dacr) is refused, naming both hashes,
+/// since its results would be mixed with the planning program's; with
+/// `options.accept_mixed` it runs the runs that have no whole result yet, by any program,
+/// and records its own hash in them. With `options.reports` each run writes its
+/// report.html too.
 pub fn run_shard_with(
     dir: &Path,
     shard: Shard,
@@ -235,6 +266,22 @@ pub fn run_shard_with(
     let program = super::program_hash();
     let mine: Vec<&ManifestEntry> =
         entries.iter().enumerate().filter(|(i, _)| shard.contains(*i)).map(|(_, e)| e).collect();
+    // the program that planned the sweep runs it
+    if let Some(entry) = mine.iter().find(|e| e.program_hash != program)
+        && !options.accept_mixed
+    {
+        return Err(SweepError::Invalid {
+            file: folder.manifest(),
+            problem: format!(
+                "the sweep was planned by the program hashing to {}, and this program hashes to {program} (a \
+                 rebuilt or another copy of dacr): a sweep's runs are made by the program that planned it, so \
+                 that results of two builds never mix; run it with that program, or plan the sweep again into a \
+                 fresh folder (dacr sweep plan SWEEP.ron --out NEW_DIR) and run every shard with this one; \
+                 --accept-mixed runs it anyway, each run recording its program",
+                entry.program_hash
+            ),
+        });
+    }
     // every run's scenario, as it will run, is the one the manifest planned
     for entry in &mine {
         if let Ok(scenario) = scenario_of(&base, entry) {
@@ -273,7 +320,7 @@ pub fn run_shard_with(
                 let reported = !options.reports
                     || run_dir.join(crate::sim::report::FILE_NAME).is_file()
                     || !run_dir.join("summary.json").is_file();
-                if is_done(folder, entry, program) && reported {
+                if is_done(folder, entry, options.accept_mixed) && reported {
                     skipped.fetch_add(1, Ordering::Relaxed);
                 } else {
                     let outcomes = execute(folder, base, entry, program, options);

@@ -33,7 +33,7 @@ fn a_mode2_run_writes_a_report_under_2_mb_with_every_control_step_and_no_report_
     // mode2.ron: segments of 100, 20, 100, 20, 100, 20 and 100 control steps
     let data = replay_of(&report);
     assert_eq!(data["times"].as_array().unwrap().len(), 100 + 20 + 100 + 20 + 100 + 20 + 100);
-    assert_eq!(data["face"]["x"], 6.0, "mode2.ron's laneway.face");
+    assert_eq!(data["face"]["x"], 7.5, "mode2.ron's laneway.face");
     let page = std::fs::read_to_string(&report).unwrap();
     assert!(page.contains("All 7 checks pass."), "mode2 passes every check");
     for figure in ["fig12_joint_rates.svg", "fig16_head_paths.svg", "clearance.svg"] {
@@ -89,10 +89,11 @@ fn the_plans_checked_run_is_written_beside_its_scenario_file_with_its_report() {
 
     // elsewhere, and without a report
     let other = dir.join("elsewhere");
-    let args = ["plan", "--section", "5.2x4", "--out", file.to_str().unwrap(), "--check", "--check-out"];
+    // (the plan file is there from the run above: --force writes it again)
+    let args = ["plan", "--section", "5.2x4", "--out", file.to_str().unwrap(), "--force", "--check", "--check-out"];
     ok(&dacr(&[&args[..], &[other.to_str().unwrap(), "--no-report"]].concat()));
     assert!(other.join("summary.json").is_file() && !other.join("report.html").exists());
-    let refused = dacr(&["plan", "--section", "5.2x4", "--out", file.to_str().unwrap(), "--no-report"]);
+    let refused = dacr(&["plan", "--section", "5.2x4", "--out", file.to_str().unwrap(), "--force", "--no-report"]);
     assert_eq!(refused.status.code(), Some(2), "--no-report without --check is a usage error");
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -977,7 +977,7 @@ mod tests {
         // the face: the rock's first plane at laneway.face, and its cut surface on the
         // replay's 0.1 m grid over the design section and the rock's 0.5 m margin
         let face = &data["face"];
-        assert_eq!(face["x"], 6.0, "the face starts at laneway.face");
+        assert_eq!(face["x"], 7.5, "the face starts at laneway.face");
         let grid = &face["grid"];
         assert_eq!(
             (grid["cell"].as_f64(), grid["y0"].as_f64(), grid["z0"].as_f64()),

@@ -608,8 +608,13 @@ impl Monitor {
                 (true, None) => f32::INFINITY,
                 _ => self.bound(p),
             };
-            let needed = !(against_rock && cutting)
-                && (lower < clearance || (!cutting && (lower < best_so_far || (sample && lower < step_min[k]))));
+            // a drum clear of a wall is a clearance like any other; touching it, it cuts
+            let measured = !cutting || !against_rock;
+            let needed = measured
+                && (lower < clearance
+                    || lower < best_so_far
+                    || (sample && lower < step_min[k])
+                    || (cutting && lower <= 0.0));
             // the distance now (exact where it matters), or the first contact of a pass
             // through between two checks, with its time and points
             let (mut dist, mut pa, mut pb, mut at) = (lower, Vector::ZERO, Vector::ZERO, t);
@@ -629,7 +634,8 @@ impl Monitor {
             }
             // against the rock, `exact_rock` gives the threshold when the pair is beyond it
             let exact = needed && !(against_rock && dist >= threshold);
-            if (exact || swept.is_some()) && dist < best_so_far && !cutting {
+            let counts = !cutting || dist > 0.0;
+            if (exact || swept.is_some()) && dist < best_so_far && counts {
                 let closest = Closest {
                     distance: dist as f64,
                     t: at,
@@ -640,7 +646,7 @@ impl Monitor {
                 };
                 *self.report.min_mut(between) = Some(closest);
             }
-            if !cutting && dist < step_min[k] {
+            if counts && dist < step_min[k] {
                 step_min[k] = dist;
                 step_closest[k] = (exact || swept.is_some()).then_some((p, pa, pb));
             }

@@ -214,3 +214,39 @@ fn the_plan_command_writes_a_scenario_that_loads() {
     assert!((model.reference.rail_speed - 0.02).abs() < 1e-15);
     let _ = std::fs::remove_file(&out);
 }
+
+#[test]
+fn a_plan_the_controller_cannot_follow_is_slowed_with_its_rail_until_it_can() {
+    let base = Scenario::from_ron_str("()", Path::new("plan.ron"), &[]).unwrap();
+    let robot = scenario_robot(&base).unwrap();
+    let target = PathBuf::from("plan_6x4p5.ron");
+    let checked = dacr::plan::checked(&base, &robot, &PlanSpec::section(6.0, 4.5), &target).unwrap();
+    // every run before the one written failed on tracking alone, and was slowed
+    assert!(!checked.attempts.is_empty(), "at full speed the controller lags on 6 x 4.5 m");
+    for attempt in &checked.attempts {
+        assert!(attempt.faults.iter().all(|f| matches!(f, dacr::plan::Fault::Tracking { .. })), "{attempt}");
+    }
+    let slowdown = checked.plan.spec.slowdown;
+    assert!(slowdown > 1.0 && dacr::plan::SLOWDOWNS.contains(&slowdown), "{slowdown}");
+    // the written plan holds as its own run says, against the thresholds typed in here
+    let summary = &checked.verdict.summary;
+    assert!(checked.verdict.faults.is_empty());
+    assert!(summary.convergence_step.is_some_and(|k| k <= 100), "{:?}", summary.convergence_step);
+    assert!(summary.max_relative_error_after_step_100_m.is_some_and(|e| e <= 0.02));
+    assert_eq!(summary.collision_count, 0);
+    // the rail slowed as much: one cycle advances as far as at full speed
+    let rail = format!("rail_speed: {:?}", 0.02 / slowdown);
+    assert!(checked.plan.scenario_text.contains(&rail), "{rail}");
+    assert!(checked.plan.scenario_text.contains(&format!("slowed {slowdown}x")));
+}
+
+#[test]
+fn a_plan_that_holds_at_full_speed_is_written_as_planned() {
+    let base = Scenario::from_ron_str("()", Path::new("plan.ron"), &[]).unwrap();
+    let robot = scenario_robot(&base).unwrap();
+    let target = repo_path("scenarios/plan_5p2x4.ron");
+    let checked = dacr::plan::checked(&base, &robot, &PlanSpec::section(5.2, 4.0), &target).unwrap();
+    assert!(checked.attempts.is_empty());
+    assert_eq!(checked.plan.spec.slowdown, 1.0);
+    assert_eq!(checked.plan.scenario_text, std::fs::read_to_string(&target).unwrap());
+}

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::{Context, Result, bail};
-use dacr::plan::{PlanSpec, plan};
+use dacr::plan::{PlanSpec, checked};
 use dacr::scenario::Scenario;
 use dacr::workspace::scenario_robot;
 
@@ -41,7 +41,7 @@ pub struct PlanArgs {
     /// The scenario file to write (default: plan_<W>x<H>.ron, or plan_<W>x<H>_arch<RISE>.ron for an arched section, in the current folder, each decimal point as p); an existing file is kept unless --force.
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Then run the written scenario, as `dacr scenario` does, and write its outputs and report.html.
+    /// Write the outputs and report.html of the written scenario's run (every plan is run before it is written; this keeps what the run gives).
     #[arg(long)]
     pub check: bool,
     /// The checked run's output folder (default: the folder named as the scenario file, beside it).
@@ -109,7 +109,8 @@ pub fn run(args: &PlanArgs) -> Result<ExitCode> {
             if args.out.is_none() { " (the default name holds the section's width, height and arch rise)" } else { "" }
         );
     }
-    let plan = plan(&base, &robot, &spec, &target)?;
+    let checked = checked(&base, &robot, &spec, &target)?;
+    let plan = &checked.plan;
     dacr::io::output::write_file(&target, plan.scenario_text.as_bytes()).context("cannot write the scenario")?;
 
     // what the plan is, on one screen
@@ -126,7 +127,7 @@ pub fn run(args: &PlanArgs) -> Result<ExitCode> {
         plan.levels.len(),
         plan.spacing,
         2.0 * plan.head.inscribed,
-        2.0 * plan.head.inscribed * (1.0 - spec.pass_margin),
+        2.0 * plan.head.inscribed * (1.0 - plan.spec.pass_margin),
         spec.overlap,
         plan.points.len()
     );
@@ -147,11 +148,37 @@ pub fn run(args: &PlanArgs) -> Result<ExitCode> {
         plan.cycle_duration * base.scenario.rail_speed
     );
     println!(
-        "head centres at least {:.3} m apart; at most {:.3} m off the face plane between joint points -> {}",
-        plan.min_head_distance,
-        plan.max_face_deviation,
-        target.display()
+        "head centres at least {:.3} m apart; at most {:.3} m off the face plane between joint points",
+        plan.min_head_distance, plan.max_face_deviation,
     );
+    for attempt in &checked.attempts {
+        println!("run and mended: {attempt}");
+    }
+    let summary = &checked.verdict.summary;
+    println!(
+        "run before it was written{}: converged at step {}, max |e_p| after step 100 {:.4} m, no collision, min arm-arm {:.3} m, min arm-wall {:.3} m",
+        if plan.spec.slowdown > 1.0 { format!(" (slowed {}x)", plan.spec.slowdown) } else { String::new() },
+        summary.convergence_step.map_or("-".into(), |k| k.to_string()),
+        summary.max_relative_error_after_step_100_m.unwrap_or(0.0),
+        summary.min_arm_arm_distance_m.unwrap_or(f64::INFINITY),
+        summary.min_arm_wall_distance_m.unwrap_or(f64::INFINITY),
+    );
+    if let Some(c) = &summary.cutting {
+        println!(
+            "cut {:.2} m3 in {:.1} s ({:.0} m3/h); underbreak {:.3} m2, at most {:.3} m (the passes may leave {:.3} m); overbreak {:.3} m2, at most {:.3} m; scallop {:.3} m",
+            c.removed_volume_m3,
+            summary.sim_time_s,
+            c.excavation_rate_m3_per_h,
+            c.underbreak_area_m2,
+            c.underbreak_max_m,
+            checked.verdict.underbreak_limit,
+            c.overbreak_area_m2,
+            c.overbreak_max_m,
+            c.scallop_height_m
+        );
+    }
+
+    println!("written -> {}", target.display());
 
     // the checked run: the scenario as written, through the co-simulation and the monitor
     if args.check {
@@ -160,7 +187,8 @@ pub fn run(args: &PlanArgs) -> Result<ExitCode> {
             file: target,
             set: Vec::new(),
             quiet: true,
-            fail_on: Some(super::scenario::FailOn::Collision),
+            fail_on: vec![super::scenario::FailOn::Collision],
+            underbreak_tolerance: 0.0,
             no_report: args.no_report,
         };
         return super::scenario::run(&run);

@@ -27,9 +27,15 @@ pub struct ScenarioArgs {
     #[arg(long)]
     pub quiet: bool,
     /// Exit with status 3 if the run has an event of this kind (`proximity` also fails on
-    /// collisions) (default: none, events do not change the exit status).
-    #[arg(long, value_enum)]
-    pub fail_on: Option<FailOn>,
+    /// collisions), or leaves rock inside the design section thicker than
+    /// --underbreak-tolerance (`underbreak`); repeat or separate by commas to join them, e.g.
+    /// `--fail-on collision,underbreak` (default: none, the exit status is the run's).
+    #[arg(long, value_enum, value_delimiter = ',')]
+    pub fail_on: Vec<FailOn>,
+    /// The thickest underbreak `--fail-on underbreak` lets pass, m (default: 0, any rock
+    /// left inside the design section fails).
+    #[arg(long, value_name = "METRES", default_value_t = 0.0, allow_hyphen_values = true)]
+    pub underbreak_tolerance: f64,
     /// Write no report.html (the page with the checks, the figures and the 3-D replay).
     #[arg(long)]
     pub no_report: bool,
@@ -40,6 +46,33 @@ pub struct ScenarioArgs {
 pub enum FailOn {
     Collision,
     Proximity,
+    Underbreak,
+}
+
+impl FailOn {
+    /// Why a run fails this check (None: it passes). A run without a rock has no
+    /// underbreak to measure, which fails too: the check cannot be made.
+    fn failure(self, summary: &Summary, tolerance: f64) -> Option<String> {
+        match self {
+            FailOn::Collision => {
+                (summary.collision_count > 0).then(|| format!("{} collision(s)", summary.collision_count))
+            }
+            FailOn::Proximity => (summary.collision_count + summary.proximity_count > 0).then(|| {
+                format!("{} collision(s), {} proximity event(s)", summary.collision_count, summary.proximity_count)
+            }),
+            FailOn::Underbreak => match &summary.cutting {
+                None => Some("no rock in the scenario: no underbreak to measure".into()),
+                Some(c) => (c.underbreak_max_m > tolerance).then(|| {
+                    format!(
+                        "underbreak {:.3} m2, at most {:.3} m{} (tolerance {tolerance} m)",
+                        c.underbreak_area_m2,
+                        c.underbreak_max_m,
+                        c.underbreak_at_m.map_or(String::new(), |[y, z]| format!(" at y = {y:.2}, z = {z:.2} m"))
+                    )
+                }),
+            },
+        }
+    }
 }
 
 /// The scenario named on the command line (as given, in scenarios/, or shipped), read
@@ -83,6 +116,9 @@ struct Timing {
 
 pub fn run(args: &ScenarioArgs) -> Result<ExitCode> {
     let start = Instant::now();
+    if !(args.underbreak_tolerance >= 0.0 && args.underbreak_tolerance.is_finite()) {
+        anyhow::bail!("--underbreak-tolerance {}: give a thickness of 0 m or more", args.underbreak_tolerance);
+    }
     let source = load(&args.file, &args.set, "scenario")?;
     let model = Model::build(&source)?;
     let target = args.out.clone().unwrap_or_else(|| model.output.clone());
@@ -171,12 +207,13 @@ pub fn run(args: &ScenarioArgs) -> Result<ExitCode> {
                 timing.total_s,
                 out.display()
             );
-            let failing = match args.fail_on {
-                Some(FailOn::Collision) => summary.collision_count > 0,
-                Some(FailOn::Proximity) => summary.collision_count + summary.proximity_count > 0,
-                None => false,
-            };
-            Ok(if failing { ExitCode::from(3) } else { ExitCode::SUCCESS })
+            let failures: Vec<String> =
+                args.fail_on.iter().filter_map(|check| check.failure(&summary, args.underbreak_tolerance)).collect();
+            if failures.is_empty() {
+                return Ok(ExitCode::SUCCESS);
+            }
+            eprintln!("{what}: fails --fail-on: {}", failures.join("; "));
+            Ok(ExitCode::from(3))
         }
         Outcome::Failed { step, t, cause } => {
             say!(

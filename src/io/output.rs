@@ -69,7 +69,7 @@ fn check_replaceable(target: &Path) -> Result<(), OutputError> {
 /// Whether a file name is one dacr writes into an output folder (so a folder of only
 /// these, written before outputs were marked, is an earlier output too).
 fn is_output_file(name: &str) -> bool {
-    const NAMES: [&str; 20] = [
+    const NAMES: [&str; 23] = [
         "summary.json",
         "report.html",
         "timing.json",
@@ -82,6 +82,9 @@ fn is_output_file(name: &str) -> bool {
         "fig14_relative_position.svg",
         "fig15_relative_error.svg",
         "fig16_head_paths.svg",
+        "fig_face_depth.svg",
+        "fig_cut_section.svg",
+        "fig_removed_volume.svg",
         "fig6_single_arm_workspace.svg",
         "fig7_associated_workspace.svg",
         "fig8_projection_sections.svg",

@@ -41,6 +41,7 @@ mod path;
 mod joints;
 mod timing;
 mod scenario_file;
+mod verify;
 
 use std::path::Path;
 
@@ -53,6 +54,7 @@ use joints::{best_face, lifts, lowest_reach, out_of_reach, solve_all};
 use path::{Outline, Waypoint, pieces, s_path, sign_of, subdivide};
 use scenario_file::scenario_text;
 use timing::{build, conflict_free, distances, heads_per_step};
+pub use verify::{Fault, MAX_CONVERGENCE_STEP, MAX_TRACKING_ERROR_M, Verdict, underbreak_limit, verify};
 
 /// The quintic blend's peak rate over its mean rate (ds/du at u = 1/2).
 pub const QUINTIC_PEAK: f64 = 1.875;
@@ -80,6 +82,10 @@ pub struct PlanSpec {
     pub max_lift_length: f64,
     /// Most a revolute joint's range may be widened, rad (default: π/4).
     pub max_lift_angle: f64,
+    /// Each segment lasts this many times the least time its joints' velocity limits
+    /// allow, and the rail advances as much slower, so a cycle cuts as deep (default: 1;
+    /// [`checked`] slows a plan the controller cannot follow).
+    pub slowdown: f64,
 }
 
 impl PlanSpec {
@@ -96,6 +102,7 @@ impl PlanSpec {
             via_spacing: 0.25,
             max_lift_length: 1.0,
             max_lift_angle: std::f64::consts::FRAC_PI_4,
+            slowdown: 1.0,
         }
     }
 }
@@ -131,6 +138,8 @@ pub enum PlanError {
     TooNarrow { clearance: f64 },
     #[error("the written scenario does not build: {0}")]
     Scenario(#[from] ScenarioError),
+    #[error("the plan was run before it was written and does not hold: {tried}{advice}")]
+    Refused { tried: String, advice: &'static str },
 }
 
 /// One widened joint limit.
@@ -188,6 +197,92 @@ pub struct Plan {
     pub scenario_text: String,
 }
 
+/// Slowdowns [`checked`] tries, in order, on a plan the controller cannot follow.
+pub const SLOWDOWNS: [f64; 5] = [1.0, 1.25, 1.5, 2.0, 3.0];
+
+/// Pass margins [`checked`] tries, in order, on a plan that leaves underbreak: denser passes.
+pub const PASS_MARGINS: [f64; 3] = [0.1, 0.25, 0.4];
+
+/// A plan that was run and holds, with the runs that did not.
+#[derive(Clone, Debug)]
+pub struct Checked {
+    pub plan: Plan,
+    pub verdict: Verdict,
+    /// The plans tried before it, in order.
+    pub attempts: Vec<Attempt>,
+}
+
+/// One plan that was run and did not hold.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Attempt {
+    pub slowdown: f64,
+    pub pass_margin: f64,
+    pub faults: Vec<Fault>,
+}
+
+impl std::fmt::Display for Attempt {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let faults: Vec<String> = self.faults.iter().map(|x| x.to_string()).collect();
+        write!(f, "slowdown {} and pass margin {}: {}", self.slowdown, self.pass_margin, faults.join("; "))
+    }
+}
+
+/// Plans the cycle and runs it before it is written: a plan the controller cannot follow
+/// is slowed ([`SLOWDOWNS`]), one that leaves underbreak gets denser passes
+/// ([`PASS_MARGINS`]); one that collides, or still fails when both are spent (or the
+/// slowed cycle outruns the rail), is refused with each run's reason.
+pub fn checked(base: &ScenarioFile, robot: &Robot, spec: &PlanSpec, target: &Path) -> Result<Checked, PlanError> {
+    let margins: Vec<f64> =
+        std::iter::once(spec.pass_margin).chain(PASS_MARGINS.into_iter().filter(|&m| m > spec.pass_margin)).collect();
+    let mut attempts: Vec<Attempt> = Vec::new();
+    let mut advice = "";
+    let (mut from, mut underbreak) = (0, None);
+    'margins: for &pass_margin in &margins {
+        // a plan slowed for the controller stays slowed with denser passes
+        for (k, factor) in SLOWDOWNS.into_iter().enumerate().skip(from) {
+            from = k;
+            let spec = PlanSpec { pass_margin, slowdown: spec.slowdown * factor, ..spec.clone() };
+            let plan = match plan(base, robot, &spec, target) {
+                Err(PlanError::RailTooShort { .. }) if !attempts.is_empty() => {
+                    advice = "; slower, the cycle outruns the rail";
+                    break 'margins;
+                }
+                other => other?,
+            };
+            let verdict = verify(&plan.scenario_text, target, plan.head.inscribed, plan.spacing)?;
+            if verdict.faults.is_empty() {
+                return Ok(Checked { plan, verdict, attempts });
+            }
+            let faults = verdict.faults.clone();
+            attempts.push(Attempt { slowdown: spec.slowdown, pass_margin, faults });
+            let faults = &attempts.last().expect("just pushed").faults;
+            if faults.iter().any(|f| matches!(f, Fault::Collision { .. } | Fault::Failed { .. })) {
+                advice = "; a plan that collides is not mended by time or passes";
+                break 'margins;
+            }
+            if !faults.iter().any(Fault::mended_by_time) {
+                break;
+            }
+        }
+        let last = &attempts.last().expect("one run at least").faults;
+        let Some(left) = last.iter().find_map(|f| match f {
+            Fault::Underbreak { largest, .. } => Some(*largest),
+            _ => None,
+        }) else {
+            advice = "; slowed to the most it may be, the controller still cannot follow it";
+            break;
+        };
+        advice = "; with the densest passes tried, the S path still leaves the rock between the passes' ends";
+        // denser passes that leave as much are no way out
+        if underbreak.is_some_and(|before: f64| left > before - 0.005) {
+            break;
+        }
+        underbreak = Some(left);
+    }
+    let tried: Vec<String> = attempts.iter().map(|a| a.to_string()).collect();
+    Err(PlanError::Refused { tried: tried.join(" | "), advice })
+}
+
 /// Plans the cycle for `robot` (with the base scenario's rates, controller and
 /// clearances) and writes it as a scenario that will live at `target`. Where the trim
 /// back up the outer side would leave no start offset that keeps the heads apart (an
@@ -207,6 +302,16 @@ fn plan_with(
     trim: bool,
 ) -> Result<Plan, PlanError> {
     check(spec)?;
+    // a slowed plan advances the rail as much a cycle: the drums cut as deep as before
+    let slowed;
+    let base = if spec.slowdown == 1.0 {
+        base
+    } else {
+        let mut file = base.clone();
+        file.scenario.rail_speed /= spec.slowdown;
+        slowed = file;
+        &slowed
+    };
     let head = HeadSize::of(robot);
     if head.inscribed <= 0.0 {
         return Err(PlanError::NoHead);
@@ -231,7 +336,7 @@ fn plan_with(
     let points: Vec<Vec<f64>> = solved.iter().map(|q| arm_dofs.iter().map(|&d| q[d]).collect()).collect();
     let lifts = lifts(robot, &arm_dofs, &points);
     let period = 1.0 / base.scenario.control_rate;
-    let segment_steps = segment_steps(robot, &arm_dofs, &points, period);
+    let segment_steps = segment_steps(robot, &arm_dofs, &points, period / spec.slowdown);
 
     // the rail must be able to advance through the whole cycle (it starts at 0)
     let rail_fits = |cycle: f64| {
@@ -345,7 +450,8 @@ fn way_points(passes: &Passes, spec: &PlanSpec, trim: bool) -> [Vec<Waypoint>; 2
 }
 
 /// Control steps of each segment: 1.875 × (largest joint move / its velocity limit),
-/// the quintic's peak rate over its mean, rounded up to whole steps.
+/// the quintic's peak rate over its mean, rounded up to whole steps of `period` (the
+/// control period over the plan's slowdown).
 fn segment_steps(robot: &Robot, arm_dofs: &[usize], points: &[Vec<f64>], period: f64) -> Vec<u32> {
     points
         .windows(2)
@@ -396,6 +502,12 @@ fn check(spec: &PlanSpec) -> Result<(), PlanError> {
     }
     if !(0.0..=MAX_LIFT.1).contains(&spec.max_lift_angle) {
         return Err(PlanError::BadLiftAngle { value: spec.max_lift_angle.to_degrees() });
+    }
+    if !(1.0..=10.0).contains(&spec.slowdown) {
+        return bad("the slowdown", spec.slowdown, "give 1 to 10");
+    }
+    if !(0.0..0.9).contains(&spec.pass_margin) {
+        return bad("the pass margin", spec.pass_margin, "give 0 to below 0.9");
     }
     Ok(())
 }

@@ -47,6 +47,13 @@ pub(super) fn scenario_text(
         if spec.arch_rise > 0.0 { format!(" --arch {}", spec.arch_rise) } else { String::new() },
         spec.overlap
     );
+    if spec.slowdown != 1.0 || spec.pass_margin != PlanSpec::section(1.0, 1.0).pass_margin {
+        let _ = writeln!(
+            out,
+            "// Its check run made it: slowed {}x (the rail too), pass margin {} (see README, \"Plan\").",
+            spec.slowdown, spec.pass_margin
+        );
+    }
     out.push_str("(\n");
     let _ = writeln!(out, "    name: {name:?},");
     out.push_str("    robot: (\n");

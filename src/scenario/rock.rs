@@ -39,7 +39,8 @@ pub struct RockSpec {
     /// material's strength).
     pub strength_field: Option<FieldSpec>,
     /// x in W of the station where forming quality is measured, m (default: none: the
-    /// initial face plus half the median removal over the design section's cells).
+    /// initial face plus half the removal of the shallowest cuts, the 5th percentile of
+    /// the design section's cut cells).
     pub station: Option<f64>,
     /// The design section the cut is judged against (default: none: the laneway's).
     pub section: Option<SectionSpec>,

@@ -20,6 +20,7 @@
 //! - [`monitor`]: link poses (and the face) ⇒ arm–arm, arm–platform and arm–wall events and minima
 //! - [`run`]: `Model` ⇒ `Run`, the loop
 //! - [`summary`]: `Run` ⇒ `Summary`, the figures a run is judged by
+//! - [`cutting_figures`]: a run's rock ⇒ the face's depth map, the section cut, the volume removed
 //! - [`outputs`]: (`Run`, `Summary`) ⇒ time series, events, summary.json and figures
 //! - [`report`]: (`Run`, `Summary`) ⇒ report.html: checks, figures, episodes and the 3-D replay
 
@@ -34,6 +35,7 @@ pub mod cutting;
 pub mod monitor;
 pub mod run;
 pub mod summary;
+pub mod cutting_figures;
 pub mod outputs;
 pub mod report;
 

@@ -237,6 +237,9 @@ pub fn figures(model: &Model, run: &Run) -> Result<Vec<(String, String)>, PlotEr
         });
     }
     figures.push(("clearance.svg".into(), panels_svg("Smallest distances during the run", &panels, 1)?));
+    if let Some(cutting) = &run.cutting {
+        figures.extend(crate::sim::cutting_figures::figures(model, cutting)?);
+    }
     Ok(figures)
 }
 

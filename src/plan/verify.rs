@@ -1,0 +1,136 @@
+//! (a drafted plan's scenario text) ⇒ `Verdict`: the plan run as `dacr scenario` would run
+//! it (co-simulation, monitor, rock), and what, if anything, it fails.
+//!
+//! A plan holds when its run completes with no collision, the controller follows it (the
+//! relative position converged within [`MAX_CONVERGENCE_STEP`] control steps and |e_p| at most
+//! [`MAX_TRACKING_ERROR_M`] from that step on) and, with a rock, it leaves no underbreak thicker
+//! than the cusp its passes leave (see [`underbreak_limit`]).
+
+use std::path::Path;
+
+use crate::io::error::ScenarioError;
+use crate::sim::run::{Outcome, run};
+use crate::sim::summary::Summary;
+
+use super::timing::build;
+
+/// The control step by which the relative position must have converged.
+pub const MAX_CONVERGENCE_STEP: usize = 100;
+
+/// The largest |e_p| a followed plan may show from control step 100 on, m.
+pub const MAX_TRACKING_ERROR_M: f64 = 0.02;
+
+/// The checked run of a plan.
+#[derive(Clone, Debug)]
+pub struct Verdict {
+    pub summary: Summary,
+    /// The thickest underbreak the plan may leave, m.
+    pub underbreak_limit: f64,
+    /// What the run fails, worst first (empty: the plan holds).
+    pub faults: Vec<Fault>,
+}
+
+/// Why a planned run does not hold.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Fault {
+    /// The run stopped before the end.
+    Failed { cause: String },
+    /// A link met another, a wall or uncut rock.
+    Collision { count: usize, first: String },
+    /// The relative controller did not follow the plan.
+    Tracking { convergence_step: Option<usize>, error_after_step_100: Option<f64> },
+    /// Rock left inside the design section beyond what the passes may leave.
+    Underbreak { largest: f64, at: Option<[f64; 2]>, limit: f64 },
+}
+
+impl Fault {
+    /// Whether slower timing may mend it (the controller's lag grows with the joint rates).
+    pub fn mended_by_time(&self) -> bool {
+        matches!(self, Fault::Tracking { .. })
+    }
+}
+
+impl std::fmt::Display for Fault {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Fault::Failed { cause } => write!(f, "the run failed: {cause}"),
+            Fault::Collision { count, first } => write!(f, "{count} collision(s), the first {first}"),
+            Fault::Tracking { convergence_step, error_after_step_100 } => {
+                let step = convergence_step.map_or("never".into(), |k| format!("at step {k}"));
+                let error = error_after_step_100.map_or("none".into(), |e| format!("{e:.4} m"));
+                write!(
+                    f,
+                    "the controller cannot follow it: converged {step} (at most {MAX_CONVERGENCE_STEP}), |e_p| after step 100 {error} (at most {MAX_TRACKING_ERROR_M} m)"
+                )
+            }
+            Fault::Underbreak { largest, at, limit } => {
+                let at = at.map_or(String::new(), |[y, z]| format!(" at y = {y:.2}, z = {z:.2} m"));
+                write!(f, "it leaves {largest:.3} m of underbreak{at}, beyond the {limit:.3} m its passes may leave")
+            }
+        }
+    }
+}
+
+/// The thickest rock a plan may leave inside its section, m: the cusp between two passes
+/// `spacing` apart of a round head of radius `r`, r − √(r² − (s/2)²), or what a round head
+/// leaves in a square corner, r (1 − 1/√2), whichever is larger, plus one face cell `cell`
+/// (the height field's resolution).
+pub fn underbreak_limit(r: f64, spacing: f64, cell: f64) -> f64 {
+    let half = (0.5 * spacing).min(r);
+    let cusp = r - (r * r - half * half).sqrt();
+    let corner = r * (1.0 - std::f64::consts::FRAC_1_SQRT_2);
+    cusp.max(corner) + cell
+}
+
+/// Runs the scenario text of a plan, as the file `target`, and judges it.
+pub fn verify(text: &str, target: &Path, r: f64, spacing: f64) -> Result<Verdict, ScenarioError> {
+    let model = build(text, target)?;
+    let ran = run(&model, &mut |_| {});
+    let summary = Summary::of(&model, &ran);
+    let cell = model.rock.as_ref().map_or(0.0, |rock| rock.model.grid().cell);
+    let underbreak_limit = underbreak_limit(r, spacing, cell);
+    let mut faults = Vec::new();
+    if let Outcome::Failed { cause, .. } = &ran.outcome {
+        faults.push(Fault::Failed { cause: cause.clone() });
+    }
+    if summary.collision_count > 0 {
+        let first = summary
+            .first_collision
+            .as_ref()
+            .map_or("unknown".into(), |c| format!("{} / {} at {:.2} s", c.link, c.other, c.time_s));
+        faults.push(Fault::Collision { count: summary.collision_count, first });
+    }
+    let converged = summary.convergence_step.is_some_and(|k| k <= MAX_CONVERGENCE_STEP);
+    let held = summary.max_relative_error_after_step_100_m.is_none_or(|e| e <= MAX_TRACKING_ERROR_M);
+    if !(converged && held) {
+        faults.push(Fault::Tracking {
+            convergence_step: summary.convergence_step,
+            error_after_step_100: summary.max_relative_error_after_step_100_m,
+        });
+    }
+    if let Some(cutting) = &summary.cutting
+        && cutting.underbreak_max_m > underbreak_limit
+    {
+        faults.push(Fault::Underbreak {
+            largest: cutting.underbreak_max_m,
+            at: cutting.underbreak_at_m,
+            limit: underbreak_limit,
+        });
+    }
+    Ok(Verdict { summary, underbreak_limit, faults })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_limit_is_the_passes_cusp_or_a_corners_whichever_is_larger() {
+        // r = 0.5, passes 0.6 apart: 0.5 − √(0.25 − 0.09) = 0.1; a corner 0.5 (1 − 0.7071) = 0.1464
+        assert!((underbreak_limit(0.5, 0.6, 0.0) - 0.5 * (1.0 - 0.5f64.sqrt())).abs() < 1e-12);
+        // passes 0.9 apart: 0.5 − √(0.25 − 0.2025) = 0.2821, beyond the corner's
+        assert!((underbreak_limit(0.5, 0.9, 0.02) - (0.5 - 0.0475f64.sqrt() + 0.02)).abs() < 1e-12);
+        // passes farther apart than the head is wide leave at most its radius
+        assert_eq!(underbreak_limit(0.5, 3.0, 0.0), 0.5);
+    }
+}

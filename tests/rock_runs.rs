@@ -1,0 +1,159 @@
+//! The rock in whole runs: a boom driven into uncut rock, one seed one rock, the planned
+//! 5.2 x 4 m cycle's section, and `--fail-on underbreak`.
+
+mod common;
+
+use std::f64::consts::FRAC_PI_2;
+
+use common::{dacr, repo_path, run_and_summarise, scenario_model, scratch};
+use dacr::sim::monitor::{Between, EventKind};
+
+/// The tube behind the drum starts 0.5 m behind the head centre on the boom axis
+/// (urdf/dacr.urdf: a 1.1 m box centred 1.05 m behind it), 0.3 m square.
+const TUBE_FRONT_BEHIND_HEAD: f64 = 0.5;
+
+#[test]
+fn a_boom_driven_into_uncut_rock_is_a_collision_at_the_predicted_time() {
+    // both booms straight ahead and out (head centres at x = s + 1 + 4.88), on drums of
+    // radius 0.1 m: advancing along its axis a drum bores a 0.2 m hole, which the 0.3 m tube
+    // behind it cannot follow into. The rail advances at V; the rock's face is at 5.6 m.
+    let (speed, face) = (0.1, 5.6);
+    let urdf = repo_path("tests/fixtures/urdf/thin_drums.urdf");
+    let point = format!("[{:?},0,4.88,{:?},0,4.88]", -FRAC_PI_2, FRAC_PI_2);
+    let model = scenario_model(
+        "mode2.ron",
+        &[
+            &format!("robot.urdf={:?}", urdf.display().to_string()),
+            &format!("rail_speed={speed}"),
+            &format!("trajectory=JointPoints(points: [{point},{point}], segment_steps: [30])"),
+            "initial.joints=None",
+            "duration=3.0",
+            &format!("laneway.face={face}"),
+            "rock=()",
+            "cutter.picks.tip_radius=0.1",
+        ],
+    );
+    let (run, summary) = run_and_summarise(&model);
+
+    // the tube's front meets the face when the rail has advanced face − (1 + 4.88 − 0.5)
+    let advance = face - (1.0 + 4.88 - TUBE_FRONT_BEHIND_HEAD);
+    let predicted = advance / speed;
+    // the rail's position servo lags its reference V·t by at most this much, s
+    let lag = run.samples.iter().map(|s| (speed * s.t - s.q[0]).abs()).fold(0.0, f64::max) / speed;
+    let step = model.control_period / model.substeps as f64;
+    let collisions: Vec<_> = run.monitor.events.iter().filter(|e| e.kind == EventKind::Collision).collect();
+    for side in ["left_cutter", "right_cutter"] {
+        let hit = collisions
+            .iter()
+            .find(|e| e.link == side && e.between == Between::ArmWall)
+            .unwrap_or_else(|| panic!("{side}'s tube meets the rock: {collisions:?}"));
+        assert!(
+            (hit.start - predicted).abs() <= lag + step + 1e-9,
+            "{side} at {} s, predicted {predicted} s (rail lag {lag} s, step {step} s)",
+            hit.start
+        );
+    }
+    assert!(
+        collisions.iter().all(|e| e.start >= predicted - lag - step),
+        "nothing meets the rock before: {collisions:?}"
+    );
+    // the drums cut all along: they bored a hole as deep as the rail advanced and more
+    let cut = summary.cutting.expect("a rock");
+    assert!(cut.removed_per_head_m3.iter().all(|&v| v > 0.0), "{cut:?}");
+}
+
+/// The files of a run that do not hold its wall-clock time.
+fn outputs_of(out: &std::path::Path) -> Vec<(String, Vec<u8>)> {
+    let mut files: Vec<_> = std::fs::read_dir(out)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| {
+            let name = p.file_name().unwrap().to_string_lossy();
+            name != "timing.json" && name != "report.html"
+        })
+        .map(|p| (p.file_name().unwrap().to_string_lossy().into_owned(), std::fs::read(&p).unwrap()))
+        .collect();
+    files.sort();
+    files
+}
+
+#[test]
+fn one_seed_gives_one_rock_byte_for_byte_and_another_seed_another() {
+    let rock = |seed: u64| {
+        format!(
+            "rock=(face: Some(5.08), strength_field: Some((seed: {seed})), section: Some((center_y: 0.0, width: 5.2, floor: -0.5, wall_height: 4.0)))"
+        )
+    };
+    let run = |seed: u64, name: &str| {
+        let out = scratch(name);
+        let output = dacr(&[
+            "scenario",
+            "plan_5p2x4.ron",
+            "--quiet",
+            "--no-report",
+            "--set",
+            &rock(seed),
+            "--set",
+            "duration=8.0",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
+        outputs_of(&out)
+    };
+    let (first, again) = (run(7, "rock_seed_7_a"), run(7, "rock_seed_7_b"));
+    assert!(first.len() >= 5, "{:?}", first.iter().map(|f| &f.0).collect::<Vec<_>>());
+    for ((name, a), (_, b)) in first.iter().zip(&again) {
+        assert!(a == b, "{name} differs between two runs of one seed");
+    }
+
+    // another seed: another strength everywhere the field is drawn
+    let model = |seed: u64| scenario_model("plan_5p2x4.ron", &[&rock(seed)]);
+    let (a, b, c) = (model(7), model(7), model(8));
+    let field = |m: &dacr::sim::model::Model, p: [f64; 3]| {
+        m.rock.as_ref().unwrap().model.field().expect("a strength field").multiplier(p)
+    };
+    let points: Vec<[f64; 3]> =
+        (0..20).map(|k| [5.2 + 0.1 * k as f64, -2.0 + 0.2 * k as f64, 0.15 * k as f64]).collect();
+    assert!(points.iter().all(|&p| field(&a, p) == field(&b, p)));
+    let differing = points.iter().filter(|&&p| (field(&a, p) - field(&c, p)).abs() > 1e-6).count();
+    assert!(differing >= 18, "seeds 7 and 8 differ at {differing} of 20 points");
+}
+
+#[test]
+fn the_planned_5p2x4_cycle_leaves_no_underbreak_beyond_its_scallop_height() {
+    let model = scenario_model("plan_5p2x4.ron", &[]);
+    let (_, summary) = run_and_summarise(&model);
+    assert_eq!(summary.collision_count, 0);
+    let cut = summary.cutting.expect("the plan writes its rock");
+    assert!(cut.underbreak_max_m <= cut.scallop_height_m, "{cut:?}");
+    // and none beyond what a round head of r = 0.5 m leaves in a corner, r (1 − 1/√2),
+    // its passes 0.6 m apart leaving less (0.5 − √(0.25 − 0.09) = 0.1), plus one 0.02 m cell
+    let corner = 0.5 * (1.0 - 0.5f64.sqrt()) + 0.02;
+    assert!(cut.underbreak_max_m <= corner, "{} m", cut.underbreak_max_m);
+    // the section is cut: less than 1 % of the design area left
+    assert!(cut.underbreak_area_m2 < 0.01 * 5.2 * 4.0, "{} m2", cut.underbreak_area_m2);
+}
+
+#[test]
+fn fail_on_underbreak_fails_a_run_leaving_rock_in_the_section_beyond_the_tolerance() {
+    let out = scratch("fail_on_underbreak");
+    let run = |extra: &[&str]| {
+        let mut args = vec!["scenario", "plan_5p2x4.ron", "--quiet", "--no-report", "--out", out.to_str().unwrap()];
+        args.extend_from_slice(extra);
+        dacr(&args)
+    };
+    let strict = run(&["--fail-on", "collision,underbreak"]);
+    assert_eq!(strict.status.code(), Some(3), "{}", String::from_utf8_lossy(&strict.stderr));
+    assert!(
+        String::from_utf8_lossy(&strict.stderr).contains("underbreak"),
+        "{}",
+        String::from_utf8_lossy(&strict.stderr)
+    );
+    // the 0.1 m a round head leaves in the corners passes a 0.17 m tolerance
+    let tolerant = run(&["--fail-on", "underbreak", "--fail-on", "collision", "--underbreak-tolerance", "0.17"]);
+    assert_eq!(tolerant.status.code(), Some(0), "{}", String::from_utf8_lossy(&tolerant.stderr));
+    let bad = run(&["--fail-on", "underbreak", "--underbreak-tolerance", "-1"]);
+    assert_eq!(bad.status.code(), Some(2), "a refused input");
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("--underbreak-tolerance -1"));
+}

@@ -18,23 +18,22 @@ fn plan_in(folder: &Path, args: &[&str]) -> Output {
 }
 
 #[test]
-fn a_rectangular_plan_is_written_under_its_name_and_an_arched_one_that_fails_its_run_is_not() {
+fn a_rectangular_and_an_arched_plan_of_one_size_get_files_of_their_own() {
     let folder = scratch("plan-names");
     std::fs::create_dir_all(&folder).unwrap();
-    let out = plan_in(&folder, &["--section", "5.2x4"]);
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(out.status.success(), "{stdout}{}", String::from_utf8_lossy(&out.stderr));
-    assert!(stdout.trim_end().ends_with("-> plan_5p2x4.ron"), "says where it wrote: {stdout}");
-    // the arched plan of that size is run before it is written, and refused (it leaves the
-    // rock under the arch between its passes' ends): its own file is not written, nor the
-    // rectangular one touched
-    let out = plan_in(&folder, &["--section", "5.2x4", "--arch", "1.5"]);
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{stderr}");
-    assert!(stderr.contains("does not hold") && stderr.contains("underbreak"), "{stderr}");
-    assert!(!folder.join("plan_5p2x4_arch1p5.ron").exists());
+    for (args, file) in [
+        (&["--section", "5.2x4"][..], "plan_5p2x4.ron"),
+        (&["--section", "5.2x4", "--arch", "1.5"], "plan_5p2x4_arch1p5.ron"),
+    ] {
+        let out = plan_in(&folder, args);
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        assert!(out.status.success(), "{args:?}: {stdout}{}", String::from_utf8_lossy(&out.stderr));
+        assert!(stdout.trim_end().ends_with(&format!("-> {file}")), "{args:?} says where it wrote: {stdout}");
+        assert!(stdout.contains("run before it was written"), "{args:?} was run first: {stdout}");
+        assert!(folder.join(file).is_file(), "{args:?} writes {file}");
+    }
     let rectangular = std::fs::read_to_string(folder.join("plan_5p2x4.ron")).unwrap();
-    assert!(rectangular.contains("rectangular section"), "the rectangular plan is untouched");
+    assert!(rectangular.contains("rectangular section"), "the rectangular plan was not overwritten by the arched one");
     let _ = std::fs::remove_dir_all(&folder);
 }
 

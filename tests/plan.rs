@@ -181,6 +181,36 @@ fn an_arched_section_is_planned_and_builds() {
 }
 
 #[test]
+fn under_an_arch_the_left_head_goes_back_over_the_whole_arch_and_waits_at_its_wall() {
+    let target = std::env::temp_dir().join(format!("dacr-plan-arch-way-{}.ron", std::process::id()));
+    let plan = plan_for(5.2, 4.0, 1.5, &target).unwrap();
+    assert!(plan.trimmed);
+    // the arch's circle through the wall tops (±2.6, floor + 2.5) and the crown (0, floor + 4):
+    // R = (2.6² + 1.5²) / (2 · 1.5), its centre R below the crown
+    let radius = (2.6f64.powi(2) + 1.5f64.powi(2)) / 3.0;
+    let centre = plan.floor + 4.0 - radius;
+    let left = &plan.paths[0];
+    // after the lowest pass (the path's lowest point) it climbs back to the top pass's
+    // outer end, on the circle r inside the arch at the top level, then comes down to the
+    // wall, r inside it, at the highest pass below the springing line
+    let lowest = (0..left.len()).min_by(|&a, &b| left[a][1].total_cmp(&left[b][1])).unwrap();
+    let top = left[lowest..].iter().copied().max_by(|a, b| a[1].total_cmp(&b[1])).unwrap();
+    assert!((top[1] - plan.levels[0]).abs() < 1e-9, "{top:?}");
+    assert!((top[0].hypot(top[1] - centre) - (radius - HEAD_RADIUS)).abs() < 1e-9, "{top:?}");
+    let wait = left[left.len() - 1];
+    assert!((wait[0] - (2.6 - HEAD_RADIUS)).abs() < 1e-9, "{wait:?}");
+    assert!(wait[1] <= plan.floor + 2.5 && plan.levels.contains(&wait[1]), "{wait:?}");
+    // on the way the head follows the circle r inside the arch: every point above the
+    // springing line on its own side (b ≥ 0; the passes' inner ends lie in the strip) is on
+    // it or inside
+    for p in left.iter().filter(|p| p[1] > plan.floor + 2.5 && p[0] >= 0.0) {
+        assert!(p[0].hypot(p[1] - centre) <= radius - HEAD_RADIUS + 1e-9, "{p:?} outside the arch's offset");
+    }
+    // both arms' paths have as many points, the right holding its last
+    assert_eq!(plan.paths[0].len(), plan.paths[1].len());
+}
+
+#[test]
 fn a_section_out_of_reach_is_refused_naming_the_first_point_and_how_far() {
     let target = PathBuf::from("plan_8x6.ron");
     let error = plan_for(8.0, 6.0, 0.0, &target).unwrap_err().to_string();
@@ -249,4 +279,19 @@ fn a_plan_that_holds_at_full_speed_is_written_as_planned() {
     assert!(checked.attempts.is_empty());
     assert_eq!(checked.plan.spec.slowdown, 1.0);
     assert_eq!(checked.plan.scenario_text, std::fs::read_to_string(&target).unwrap());
+}
+
+#[test]
+fn the_shipped_arched_scenarios_are_what_the_planner_writes() {
+    for (width, height, rise, file) in
+        [(5.0, 3.5, 2.5, "scenarios/plan_5x3p5_arch2p5.ron"), (5.2, 4.0, 1.5, "scenarios/plan_5p2x4_arch1p5.ron")]
+    {
+        let target = repo_path(file);
+        let plan = plan_for(width, height, rise, &target).unwrap();
+        let shipped = std::fs::read_to_string(&target).unwrap();
+        assert!(
+            plan.scenario_text == shipped,
+            "regenerate with: dacr plan --section {width}x{height} --arch {rise} --out {file} --force"
+        );
+    }
 }

@@ -157,3 +157,20 @@ fn fail_on_underbreak_fails_a_run_leaving_rock_in_the_section_beyond_the_toleran
     assert_eq!(bad.status.code(), Some(2), "a refused input");
     assert!(String::from_utf8_lossy(&bad.stderr).contains("--underbreak-tolerance -1"));
 }
+
+#[test]
+fn the_shipped_arched_plan_cuts_its_section_without_touching_its_laneway() {
+    let model = scenario_model("plan_5x3p5_arch2p5.ron", &[]);
+    let (_, summary) = run_and_summarise(&model);
+    assert_eq!(summary.collision_count, 0, "{:?}", summary.first_collision);
+    assert!(summary.convergence_step.is_some_and(|k| k <= 100));
+    assert!(summary.max_relative_error_after_step_100_m.is_some_and(|e| e <= 0.02));
+    let cut = summary.cutting.expect("the plan writes its rock");
+    // 4 passes an arm 0.833 m apart leave a cusp of 0.5 − √(0.25 − 0.4167²) = 0.224 m at
+    // most; the corners r (1 − 1/√2) = 0.146 m: the passes' cusp bounds it, plus a cell
+    let spacing: f64 = (3.5 - 1.0) / 3.0;
+    let cusp = 0.5 - (0.25 - 0.25 * spacing * spacing).sqrt();
+    assert!(cut.underbreak_max_m <= cusp + 0.02, "{} m beyond {cusp} m", cut.underbreak_max_m);
+    assert!(cut.underbreak_max_m <= cut.scallop_height_m);
+    assert!(cut.underbreak_area_m2 < 0.01 * cut.design_area_m2, "{cut:?}");
+}

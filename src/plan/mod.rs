@@ -19,7 +19,13 @@
 //!   the outer boundary to its start, which trims the scallops a round head leaves on
 //!   the wall between the passes' outer ends and closes the cycle. The right arm
 //!   takes the same levels in reverse order, mirrored, which for a rectangle is the
-//!   left path's central reflection through the section's centre.
+//!   left path's central reflection through the section's centre. Under an arch the
+//!   left arm's way back goes over the whole arch to the top pass, so no rock is left
+//!   under it between the passes' ends, then down it again to wait at its wall, clear
+//!   of the right arm, which holds its last point while it does.
+//! - **Checked by running** ([`checked`]): the scenario is run before it is written; a
+//!   plan the controller cannot follow is slowed, rail and all, one that leaves
+//!   underbreak gets denser passes, one that collides is refused (see [`verify`]).
 //! - **Joints**: each segment split into pieces of at most `via_spacing` along the
 //!   face, each point solved by the arm's closed-form inverse kinematics; each
 //!   segment lasts 1.875 × (largest joint move / its velocity limit), the quintic's
@@ -435,6 +441,13 @@ fn way_points(passes: &Passes, spec: &PlanSpec, trim: bool) -> [Vec<Waypoint>; 2
         let (sign, order): (f64, Vec<f64>) =
             if arm == 0 { (1.0, levels.clone()) } else { (-1.0, levels.iter().rev().copied().collect()) };
         s_path(&order, inner, trim.then_some(0.5 * spec.overlap), outline, sign)
+    });
+    // the arms' paths turn together: one that ends sooner holds its last point
+    let longest = paths[0].len().max(paths[1].len());
+    let paths = paths.map(|mut p| {
+        let last = p.last().expect("a pass at least").clone();
+        p.resize(longest, Waypoint { label: format!("{}, held", last.label), ..last });
+        p
     });
     let counts: Vec<usize> = (0..paths[0].len() - 1)
         .map(|i| {

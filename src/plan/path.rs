@@ -65,7 +65,22 @@ pub(super) fn s_path(levels: &[f64], inner: f64, trim: Option<f64>, outline: &Ou
     // outer end is clear of the strip: this trims the scallops the passes leave between
     // their outer ends, and for a rectangle the next cycle starts where this one did
     let clear = |z: f64| trim.is_some_and(|strip| outline.outer(z) - outline.r >= strip);
-    if let Some(&z) = levels.iter().find(|&&z| clear(z)) {
+    let top_first = levels.len() > 1 && levels[0] > levels[levels.len() - 1];
+    if outline.circle.is_some() && trim.is_some() && top_first {
+        // under an arch the way back goes over the whole arch to the top pass, so no rock
+        // is left under it between the passes' ends, then back down it to wait at the wall,
+        // clear of the other arm
+        let (top, walls) = (levels[0], outline.half - outline.r);
+        out.push(Waypoint {
+            b: sign * outline.outer(top),
+            z: top,
+            outer: true,
+            label: format!("the {side} arm's way back up its outer side and over the arch"),
+        });
+        if let Some(&z) = levels.iter().find(|&&z| outline.outer(z) >= walls - 1e-9) {
+            out.push(Waypoint { b: sign * walls, z, outer: true, label: format!("the {side} arm's wait at its wall") });
+        }
+    } else if let Some(&z) = levels.iter().find(|&&z| clear(z)) {
         let b = sign * outline.outer(z);
         out.push(Waypoint { b, z, outer: true, label: format!("the {side} arm's way back up its outer side") });
     }

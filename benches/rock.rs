@@ -1,0 +1,46 @@
+//! What the rock costs: the simulation of the mode-2 and planned runs with the rock (face
+//! removal every physics step and the rock in the monitor) and without it.
+//!
+//! `cargo bench --bench rock`
+//!
+//! - `mode2`: scenarios/mode2.ron as shipped (its face at 7.5 m, out of the drums' reach:
+//!   the rock only in the monitor), without a rock (`laneway.face=None`), and with the
+//!   face at 6.0 m, where the drums cut;
+//! - `plan_5p2x4`: the planned 5.2 x 4 m cycle as shipped (2 cm cells), without its rock
+//!   (`rock=None`), and at 1 cm cells.
+//!
+//! Each is `dacr::sim::run` alone: no loading, summary or outputs.
+
+use std::hint::black_box;
+use std::path::Path;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use dacr::scenario::Scenario;
+use dacr::sim::model::Model;
+
+fn model(file: &str, set: &[&str]) -> Model {
+    let sets: Vec<String> = set.iter().map(|s| s.to_string()).collect();
+    let file = Scenario::load(Path::new(file), &sets).unwrap_or_else(|e| panic!("{file}: {e}"));
+    Model::build(&file).unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn rock(c: &mut Criterion) {
+    let cases: [(&str, &str, &[&str]); 6] = [
+        ("mode2", "rock out of reach (shipped)", &[]),
+        ("mode2", "no rock", &["laneway.face=None"]),
+        ("mode2", "face at 6.0 m, cutting", &["laneway.face=6.0"]),
+        ("plan_5p2x4", "rock, 2 cm cells (shipped)", &[]),
+        ("plan_5p2x4", "no rock", &["rock=None"]),
+        ("plan_5p2x4", "rock, 1 cm cells", &["rock.cell=0.01"]),
+    ];
+    for (scenario, case, set) in cases {
+        let model = model(&format!("scenarios/{scenario}.ron"), set);
+        let mut group = c.benchmark_group(scenario);
+        group.sample_size(10);
+        group.bench_function(case, |b| b.iter(|| black_box(dacr::sim::run(&model, &mut |_| {}))));
+        group.finish();
+    }
+}
+
+criterion_group!(benches, rock);
+criterion_main!(benches);

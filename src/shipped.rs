@@ -41,6 +41,8 @@ pub const SCENARIOS: &[ShippedFile] = shipped_scenarios![
     "mode1.ron",
     "mode2.ron",
     "plan_5p2x4.ron",
+    "plan_5p2x4_arch1p5.ron",
+    "plan_5x3p5_arch2p5.ron",
     "sweep_gains.ron",
     "sweep_mode2_64.ron",
     "sweep_swing.ron",

@@ -127,7 +127,7 @@ pub fn figures(model: &Model, cutting: &CuttingReport) -> Result<Vec<(String, St
 
     let section = Panel {
         title: format!(
-            "station x = {:.3} m: underbreak {:.3} m² (≤ {:.3} m), overbreak {:.3} m² (≤ {:.3} m)",
+            "x = {:.3} m: under {:.3} m² (≤ {:.3} m), over {:.3} m² (≤ {:.3} m)",
             quality.station,
             quality.underbreak.area,
             quality.underbreak.largest,

@@ -436,17 +436,28 @@ pub struct Check {
     /// What a `null` value means: `Some(text)` fails, saying `text` ("never"); `None`
     /// means not measured, neither pass nor fail.
     pub null_fails: Option<&'static str>,
+    /// A key that must hold a positive number for the row to be shown (the underbreak of
+    /// a run whose drums cut nothing says nothing).
+    pub shown_if: Option<&'static str>,
 }
 
 /// The checks a run is judged by, in the order shown.
 pub const CHECKS: &[Check] = &[
-    Check { name: "run completed", key: "/status", rule: Rule::Is("completed"), unit: "", null_fails: None },
+    Check {
+        name: "run completed",
+        key: "/status",
+        rule: Rule::Is("completed"),
+        unit: "",
+        null_fails: None,
+        shown_if: None,
+    },
     Check {
         name: "arm–arm clearance",
         key: "/min_arm_arm_distance_m",
         rule: Rule::AtLeast(Limit::Key("/clearance_arm_arm_m")),
         unit: "m",
         null_fails: None,
+        shown_if: None,
     },
     Check {
         name: "arm–platform clearance",
@@ -454,6 +465,7 @@ pub const CHECKS: &[Check] = &[
         rule: Rule::AtLeast(Limit::Key("/clearance_arm_arm_m")),
         unit: "m",
         null_fails: None,
+        shown_if: None,
     },
     Check {
         name: "arm–wall clearance",
@@ -461,14 +473,16 @@ pub const CHECKS: &[Check] = &[
         rule: Rule::AtLeast(Limit::Key("/clearance_arm_wall_m")),
         unit: "m",
         null_fails: None,
+        shown_if: None,
     },
-    Check { name: "collisions", key: "/collision_count", rule: Rule::Zero, unit: "", null_fails: None },
+    Check { name: "collisions", key: "/collision_count", rule: Rule::Zero, unit: "", null_fails: None, shown_if: None },
     Check {
         name: "tracking: |e_p| converged within 100 control steps",
         key: "/convergence_step",
         rule: Rule::AtMost(Limit::Value(CONVERGENCE_WITHIN_STEPS)),
         unit: "steps",
         null_fails: Some("never"),
+        shown_if: None,
     },
     Check {
         name: "tracking: max |e_p| after step 100",
@@ -476,16 +490,26 @@ pub const CHECKS: &[Check] = &[
         rule: Rule::AtMost(Limit::Key("/convergence_threshold_m")),
         unit: "m",
         null_fails: None,
+        shown_if: None,
     },
-    // the rock model's underbreak and the drums' overloads, once summary.json has them
+    // the rock's underbreak (no thicker than the ridges the passes leave on the face) and
+    // the drums' overloads, once summary.json has them
     Check {
         name: "underbreak",
-        key: "/max_underbreak_m",
-        rule: Rule::AtMost(Limit::Key("/underbreak_tolerance_m")),
+        key: "/cutting/underbreak_max_m",
+        rule: Rule::AtMost(Limit::Key("/cutting/scallop_height_m")),
         unit: "m",
         null_fails: None,
+        shown_if: Some("/cutting/removed_volume_m3"),
     },
-    Check { name: "drum overloads", key: "/overload_count", rule: Rule::Zero, unit: "", null_fails: None },
+    Check {
+        name: "drum overloads",
+        key: "/overload_count",
+        rule: Rule::Zero,
+        unit: "",
+        null_fails: None,
+        shown_if: None,
+    },
 ];
 
 /// A check applied to a summary.
@@ -510,6 +534,9 @@ pub fn checks(summary: &serde_json::Value) -> Vec<Verdict> {
     let mut out = Vec::new();
     for check in CHECKS {
         let Some(value) = summary.pointer(check.key) else { continue };
+        if check.shown_if.is_some_and(|k| !summary.pointer(k).and_then(|v| v.as_f64()).is_some_and(|v| v > 0.0)) {
+            continue;
+        }
         let limit = |l: &Limit| match *l {
             Limit::Value(v) => Some(v),
             Limit::Key(k) => summary.pointer(k).and_then(|v| v.as_f64()),
@@ -1110,8 +1137,9 @@ mod tests {
 
         // a later model's figures get their rows once the summary has them
         let mut later = summary.clone();
-        later["max_underbreak_m"] = json!(0.06);
-        later["underbreak_tolerance_m"] = json!(0.05);
+        later["cutting"] = json!({"underbreak_max_m": 0.06, "scallop_height_m": 0.05, "removed_volume_m3": 0.0});
+        assert!(checks(&later).iter().all(|v| v.name != "underbreak"), "nothing cut: no underbreak row");
+        later["cutting"]["removed_volume_m3"] = json!(1.5);
         later["overload_count"] = json!(0);
         let verdicts = checks(&later);
         let underbreak = verdicts.iter().find(|v| v.name == "underbreak").unwrap();

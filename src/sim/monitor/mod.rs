@@ -451,6 +451,15 @@ impl Monitor {
         for &(i, j) in &pair.shapes {
             self.report.queries += 1;
             let (pose_i, shape_i) = (&self.world[i], &*self.shapes[i].shape);
+            if pair.cutting
+                && pair.between == Between::ArmWall
+                && let Some(found) = self.drum_against_arch(i, j)
+            {
+                if found.0 < best.0 {
+                    best = found;
+                }
+                continue;
+            }
             let found = match pair.between {
                 Between::ArmArm | Between::ArmPlatform => {
                     query::contact(pose_i, shape_i, &self.world[j], &*self.shapes[j].shape, 1.0e4)
@@ -484,6 +493,34 @@ impl Monitor {
             }
         }
         best
+    }
+
+    /// A cutting drum (shape `i`) against the arch (surface `j`), which only needs to know
+    /// whether the drum cuts and, if it is clear, how far: beyond the arch (its deepest
+    /// point in the rock) it is as deep as that point, no contact query needed; else the
+    /// distance and closest points of GJK alone (touching: 0), without the penetration
+    /// search a contact query makes on every triangle the drum crosses. None for any other
+    /// surface or shape.
+    fn drum_against_arch(&self, i: usize, j: usize) -> Option<(f32, Vector, Vector)> {
+        let surface = &self.surfaces[j];
+        let bound = surface.bound;
+        if !matches!(bound, laneway::Bound::Arch { .. }) {
+            return None;
+        }
+        let support = self.shapes[i].shape.as_support_map()?;
+        let deepest = support.support_point(&self.world[i], into_rock(&bound, self.centers[i]));
+        if bound.contains(deepest) {
+            return Some((bound.clearance(deepest), deepest, deepest));
+        }
+        let found =
+            query::closest_points(&surface.pose, &*surface.shape, &self.world[i], &*self.shapes[i].shape, 1.0e4);
+        Some(match found {
+            Ok(query::ClosestPoints::WithinMargin(on_surface, on_drum)) => {
+                ((on_drum - on_surface).length(), on_drum, on_surface)
+            }
+            Ok(query::ClosestPoints::Intersecting) => (0.0, deepest, deepest),
+            _ => return None,
+        })
     }
 
     /// A lower bound on a pair's distance from the bounding spheres.

@@ -717,6 +717,9 @@ fn far_ends<const KIND: u8>(
     out: &mut [f64; LANES],
     buried: &mut f64,
 ) {
+    // the longest buried chord per lane, folded after the loop: a running maximum through
+    // `buried` would chain the lanes and keep the loop from vectorising
+    let mut chords = [0.0f64; LANES];
     for k in 0..LANES {
         let dy = dy0 + offsets[k];
         let beta = dy * p.a[1] + row.beta;
@@ -744,9 +747,11 @@ fn far_ends<const KIND: u8>(
         let inside = radial & slab & (near <= far);
         let hit = inside & (x2 > out[k]) & reached;
         // a chord through rock no open space reaches: its whole length is in the rock
-        let chord = if inside & !reached { far - near } else { 0.0 };
-        *buried = if chord > *buried { chord } else { *buried };
+        chords[k] = if inside & !reached { far - near } else { 0.0 };
         out[k] = if hit { x2 } else { out[k] };
+    }
+    for chord in chords {
+        *buried = if chord > *buried { chord } else { *buried };
     }
 }
 

@@ -72,6 +72,10 @@ pub struct Scenario {
     pub clearance: ClearanceSpec,
     /// Output folder (default: `out/<name>` in the current folder).
     pub output: Option<PathBuf>,
+    /// Whether the picks' forces act on the cutter heads in the physics (default: true).
+    /// They act only where a drum is in rock, so a run whose drums stay clear of the face
+    /// moves as it would without them; `false` also leaves the load outputs out.
+    pub loads: bool,
 }
 
 impl Default for Scenario {
@@ -94,6 +98,7 @@ impl Default for Scenario {
             right_cutter: None,
             clearance: ClearanceSpec::default(),
             output: None,
+            loads: true,
         }
     }
 }
@@ -317,6 +322,22 @@ pub struct ControllerSpec {
     pub damping: f64,
     /// Where J_R is evaluated within a control period (default: `Midpoint`).
     pub jacobian_at: JacobianAt,
+    /// The control law (default: `Relative`, Eq. 10).
+    pub law: ControlLaw,
+    /// K_q of `JointSpace`, 1/s: the position loop on every arm joint (default: 1).
+    pub joint_gain: f64,
+}
+
+/// Which controller drives the arms.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum ControlLaw {
+    /// The closed-loop relative kinematic controller of Eq. (10): the heads' relative pose
+    /// is fed back.
+    #[default]
+    Relative,
+    /// Conventional joint-space tracking: q̇ = q̇_d + K_q (q_d − q) on every arm joint, the
+    /// plan's rates plus a position loop; no relative feedback.
+    JointSpace,
 }
 
 impl Default for ControllerSpec {
@@ -327,6 +348,8 @@ impl Default for ControllerSpec {
             null_space_gain: 1.0,
             damping: 0.05,
             jacobian_at: JacobianAt::Midpoint,
+            law: ControlLaw::Relative,
+            joint_gain: 1.0,
         }
     }
 }

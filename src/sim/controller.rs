@@ -12,6 +12,11 @@
 //!   (`JacobianAt::Midpoint`, second-order accurate) or where it is (`Start`, the plain
 //!   Euler form; its linearisation error is about ten times larger on Table 2's path).
 //!
+//! With `ControlLaw::JointSpace` the arms are driven instead by conventional joint-space
+//! tracking, q̇ = (q_d(t + Δt) − q_d(t)) / Δt + K_q (q_d − q) on every arm joint: the plan's
+//! rate over the period plus a position loop, with no relative feedback; e, X_R and the
+//! smallest singular value of J_R are still computed for the record.
+//!
 //! The commanded arm rates are scaled down together, if need be, so that none exceeds
 //! its velocity limit: the direction of the relative motion is kept.
 
@@ -19,7 +24,7 @@ use rapier3d::na::{DVector, Vector6};
 
 use crate::robot::kinematics::{Kinematics, RelativePose};
 use crate::robot::pseudo_inverse::{PseudoInverseError, damped_pseudo_inverse};
-use crate::scenario::{JacobianAt, NullSpace};
+use crate::scenario::{ControlLaw, JacobianAt, NullSpace};
 use crate::sim::model::Model;
 use crate::sim::plant::{Command, JointState};
 use crate::sim::trajectory::JointTarget;
@@ -105,7 +110,12 @@ pub fn command(model: &Model, state: &JointState, t: f64) -> Result<ControlStep,
         Ok((primary + projected, pinv.min_singular_value()))
     };
     let (mut rates, min_singular_value) = solve(&kin.relative_jacobian())?;
-    if params.jacobian_at == JacobianAt::Midpoint {
+    if params.law == ControlLaw::JointSpace {
+        // joint-space tracking instead: the plan's rate over the period plus a position loop
+        rates = DVector::from_fn(n, |d, _| {
+            if arm(d) { (next.q[d] - target.q[d]) / dt + params.joint_gain * (target.q[d] - state.q[d]) } else { 0.0 }
+        });
+    } else if params.jacobian_at == JacobianAt::Midpoint {
         let mid: Vec<f64> = (0..n).map(|d| state.q[d] + 0.5 * dt * rates[d]).collect();
         rates = solve(&Kinematics::at(robot, &mid).relative_jacobian())?.0;
     }

@@ -17,6 +17,7 @@
 //!   field): what the drums remove, and the forming quality of the section left
 //! - [`cutter`]: (drum pose and motion, rock) ⇒ the pick forces on a cutter drum
 //! - [`cutting`]: drum poses ⇒ the face cut step by step, what each head removed
+//! - [`loads`]: (face, drum poses and velocities) ⇒ the picks' loads on the heads in the physics, efforts, overloads
 //! - [`monitor`]: link poses (and the face) ⇒ arm–arm, arm–platform and arm–wall events and minima
 //! - [`run`]: `Model` ⇒ `Run`, the loop
 //! - [`summary`]: `Run` ⇒ `Summary`, the figures a run is judged by
@@ -31,6 +32,7 @@ pub mod laneway;
 pub mod rock;
 pub mod cutter;
 pub mod cutting;
+pub mod loads;
 pub mod monitor;
 pub mod run;
 pub mod summary;

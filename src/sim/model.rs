@@ -12,7 +12,7 @@ use crate::robot::ik::ArmGeometry;
 use crate::robot::{Arm, Robot};
 use crate::robot::{Geometry, Pose};
 use crate::scenario::{
-    ClearanceSpec, Curve, JacobianAt, LanewaySpec, Mode, NullSpace, Scenario, ScenarioFile, SectionShape,
+    ClearanceSpec, ControlLaw, Curve, JacobianAt, LanewaySpec, Mode, NullSpace, Scenario, ScenarioFile, SectionShape,
     TrajectorySpec,
 };
 use crate::scenario::{CutterSpec, RockSpec};
@@ -45,6 +45,10 @@ pub struct ControllerParams {
     /// λ of the damped pseudo-inverse.
     pub damping: f64,
     pub jacobian_at: JacobianAt,
+    /// Relative (Eq. 10) or joint-space tracking.
+    pub law: ControlLaw,
+    /// K_q of the joint-space law, 1/s.
+    pub joint_gain: f64,
 }
 
 /// One run, ready to simulate.
@@ -523,7 +527,22 @@ impl Check<'_> {
         if damping < 0.0 {
             return Err(invalid("controller.damping", format!("{damping}; λ must not be negative")));
         }
-        Ok(ControllerParams { gains, null_space: c.null_space, null_space_gain, damping, jacobian_at: c.jacobian_at })
+        let joint_gain = finite("controller.joint_gain", c.joint_gain)?;
+        if joint_gain < 0.0 || joint_gain * control_period > 1.0 {
+            return Err(invalid(
+                "controller.joint_gain",
+                format!("{joint_gain} 1/s; it must be in [0, {control_rate}] (at most one period's worth)"),
+            ));
+        }
+        Ok(ControllerParams {
+            gains,
+            null_space: c.null_space,
+            null_space_gain,
+            damping,
+            jacobian_at: c.jacobian_at,
+            law: c.law,
+            joint_gain,
+        })
     }
 
     /// The rock ahead of the face (`rock`, or the default rock at `laneway.face`), on the

@@ -36,6 +36,7 @@ pub fn timeseries_csv(model: &Model, run: &Run) -> String {
             let _ = write!(out, ",{arm}.removed_m3,{arm}.cut_depth_m,{arm}.contact_area_m2");
         }
     }
+    crate::sim::loads::timeseries_header(model, run, &mut out);
     out.push('\n');
     for s in &run.samples {
         // the time from the step index, without the float noise of k × period
@@ -60,6 +61,7 @@ pub fn timeseries_csv(model: &Model, run: &Run) -> String {
                 let _ = write!(out, ",{},{},{}", h.volume, h.depth, h.contact_area);
             }
         }
+        crate::sim::loads::timeseries_row(model, run, s.step, &mut out);
         out.push('\n');
     }
     out
@@ -89,6 +91,7 @@ pub fn events_csv(model: &Model, run: &Run) -> String {
         }
         out.push('\n');
     }
+    crate::sim::loads::events_rows(model, run, &mut out);
     out
 }
 
@@ -245,6 +248,9 @@ pub fn write(model: &Model, run: &Run, summary: &Summary, staging: &Staging) -> 
     staging.write("timeseries.csv", timeseries_csv(model, run).as_bytes())?;
     staging.write("events.csv", events_csv(model, run).as_bytes())?;
     for (name, svg) in figures(model, run)? {
+        staging.write(&name, svg.as_bytes())?;
+    }
+    if let Some((name, svg)) = crate::sim::loads::figure(model, run)? {
         staging.write(&name, svg.as_bytes())?;
     }
     let mut json = serde_json::to_string_pretty(summary)?;

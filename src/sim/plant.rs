@@ -103,6 +103,12 @@ pub struct Plant {
     ranges: Vec<(f64, f64)>,
     t: f64,
     dt: f64,
+    /// The generalized velocities as the last step began.
+    v_before: Vec<f32>,
+    /// The drives' efforts over the last step, column order, N or N·m.
+    efforts: Vec<f64>,
+    /// Room for Δv − dt·a over the last step.
+    column: rapier3d::na::DVector<f32>,
 }
 
 impl Plant {
@@ -162,6 +168,9 @@ impl Plant {
             ranges,
             t: 0.0,
             dt: model.physics_step,
+            v_before: vec![0.0; robot.ndofs()],
+            efforts: vec![0.0; robot.ndofs()],
+            column: rapier3d::na::DVector::zeros(robot.ndofs()),
         })
     }
 
@@ -211,11 +220,76 @@ impl Plant {
         );
     }
 
-    /// Advances the physics by one step.
+    /// Advances the physics by one step, and works out the efforts the drives applied in it.
     pub fn step(&mut self) -> Result<(), PlantError> {
+        let mb = self.world.multibody_joints.get(self.handle).expect("the robot's multibody").0;
+        for (v, &now) in self.v_before.iter_mut().zip(mb.generalized_velocity().iter()) {
+            *v = now;
+        }
         self.world.step();
         self.t += self.dt;
-        self.health()
+        self.health()?;
+        self.update_efforts();
+        Ok(())
+    }
+
+    /// The generalized force each drive applied over the last step, column order, N or N·m
+    /// (positive along the joint's axis); a load F on a head held still is held by −Jᵀ F.
+    ///
+    /// rapier does not report a multibody motor's impulse, so it is recovered from the
+    /// step's momentum balance in reduced coordinates. rapier integrates the free motion
+    /// v_free = v⁻ + dt·a (a: the generalized acceleration of gravity, the external loads,
+    /// the Coriolis terms and damping, which it keeps), then its joint constraints add the
+    /// generalized impulse P, v⁺ = v_free + M⁻¹ P, with M the augmented mass matrix it
+    /// factorised for the step. So P = M (v⁺ − v⁻ − dt·a), and the drive's effort is
+    /// P / dt on its column, clamped to ±max_force (rapier bounds a motor's impulse at
+    /// max_force·dt; what lies beyond is a limit stop's reaction). The joints have no
+    /// friction constraints in this robot (the URDF's `<dynamics friction="0">`); with
+    /// friction its impulse would be counted in too (docs/cutting.md, "Joint efforts").
+    pub fn efforts(&self) -> &[f64] {
+        &self.efforts
+    }
+
+    fn update_efforts(&mut self) {
+        let dt = self.dt;
+        let mb = self.world.multibody_joints.get(self.handle).expect("the robot's multibody").0;
+        let (velocity, acceleration) = (mb.generalized_velocity(), mb.generalized_acceleration());
+        // Δv − dt·a, then M times it through the factors P M = L U
+        for (i, x) in self.column.iter_mut().enumerate() {
+            *x = velocity[i] - self.v_before[i] - dt as f32 * acceleration[i];
+        }
+        let lu = mb.inv_augmented_mass();
+        let (l, u) = (lu.l(), lu.u());
+        let upper = &u * &self.column;
+        let mut impulse = &l * &upper;
+        lu.p().inv_permute_rows(&mut impulse);
+        for (d, slot) in self.slots.iter().enumerate() {
+            let max = mb.link(slot.link).expect("a link").joint.data.motors[slot.axis as usize].max_force as f64;
+            let effort = impulse[slot.assembly] as f64 / dt;
+            self.efforts[d] = if effort.is_finite() { effort.clamp(-max, max) } else { 0.0 };
+        }
+    }
+
+    /// Holds a force (N, at `point`, m) and a torque (N·m) on the body of link `link`
+    /// (`Robot::links` index), all in the world frame, until replaced; the zero load
+    /// leaves the body's forces untouched when it has none.
+    pub fn set_link_load(&mut self, link: usize, force: [f64; 3], torque: [f64; 3], point: [f64; 3]) {
+        let v = |a: [f64; 3]| Vector::new(a[0] as f32, a[1] as f32, a[2] as f32);
+        let body = &mut self.world.bodies[self.bodies[link]];
+        body.reset_forces(false);
+        body.reset_torques(false);
+        body.add_force_at_point(v(force), v(point), false);
+        body.add_torque(v(torque), false);
+    }
+
+    /// The velocity (m/s) of the point `point` (m) carried by link `link`'s body, and the
+    /// body's angular velocity (rad/s), world frame.
+    pub fn link_velocity(&self, link: usize, point: [f64; 3]) -> ([f64; 3], [f64; 3]) {
+        let body = &self.world.bodies[self.bodies[link]];
+        let p = Vector::new(point[0] as f32, point[1] as f32, point[2] as f32);
+        let v = body.velocity_at_point(p);
+        let w = body.angvel();
+        ([v.x as f64, v.y as f64, v.z as f64], [w.x as f64, w.y as f64, w.z as f64])
     }
 
     /// Whether the physics is still sound: nothing quarantined, every joint finite and

@@ -1,8 +1,8 @@
 //! `Model` ⇒ `Run`: the simulation loop.
 //!
 //! Every control step: read the plant → control (Eq. 10) → set the drives → step the
-//! physics `substeps` times, the rail servo following its feed, the monitor checking
-//! every physics step → record. The command
+//! physics `substeps` times, the rail servo following its feed, the picks' loads set on
+//! the heads before each step, the monitor checking every physics step → record. The command
 //! is held over the period (zero-order hold); the controller sees only what the
 //! physics measured. A failure (the physics diverging, the controller unable to
 //! solve) ends the run but keeps every sample taken so far.
@@ -10,6 +10,7 @@
 use crate::robot::kinematics::head_poses;
 use crate::sim::controller::{self, ControlStep};
 use crate::sim::cutting::{Cutting, CuttingReport};
+use crate::sim::loads::{Loads, LoadsReport};
 use crate::sim::model::Model;
 use crate::sim::monitor::{Monitor, MonitorReport, RockStep};
 use crate::sim::plant::{Plant, PlantError};
@@ -70,6 +71,8 @@ pub struct Run {
     pub monitor: MonitorReport,
     /// What the drums cut, with a rock.
     pub cutting: Option<CuttingReport>,
+    /// The picks' loads, the drives' efforts and the overloads, with a rock and `loads` on.
+    pub loads: Option<LoadsReport>,
 }
 
 /// Runs a model to the end (or to its first failure). `progress` is told each control
@@ -79,6 +82,7 @@ pub fn run(model: &Model, progress: &mut dyn FnMut(usize)) -> Run {
         samples: Vec::with_capacity(model.control_steps.min(100_000)),
         monitor: Some(Monitor::new(model)),
         cutting: model.rock.as_ref().map(Cutting::new),
+        loads: (model.scenario.loads && model.rock.is_some()).then(|| Loads::new(model)),
         physics_steps: 0,
         t: 0.0,
     };
@@ -96,7 +100,8 @@ pub fn run(model: &Model, progress: &mut dyn FnMut(usize)) -> Run {
         (Some(c), Some(rock)) => Some(c.finish(rock, state.t)),
         _ => None,
     };
-    Run { samples: state.samples, outcome, physics_steps: state.physics_steps, monitor, cutting }
+    let loads = state.loads.take().map(Loads::finish);
+    Run { samples: state.samples, outcome, physics_steps: state.physics_steps, monitor, cutting, loads }
 }
 
 /// What the loop has gathered so far (kept when a run fails).
@@ -104,6 +109,7 @@ struct State {
     samples: Vec<Sample>,
     monitor: Option<Monitor>,
     cutting: Option<Cutting>,
+    loads: Option<Loads>,
     physics_steps: usize,
     /// Time of the last physics step, s.
     t: f64,
@@ -141,11 +147,18 @@ impl State {
                 let now = t + i as f64 * dt;
                 let rail = model.reference.rail_start + model.reference.rail_speed * now;
                 plant.drive_rail(rail, model.reference.rail_speed);
+                // the picks' loads on the heads for this step, from the face as cut so far
+                if let (Some(loads), Some(cutting), Some(rock)) = (self.loads.as_mut(), &self.cutting, &model.rock) {
+                    loads.apply(rock, cutting.face(), &mut plant, &poses, now - dt, dt);
+                }
                 self.t = now;
                 if let Err(e) = plant.step() {
                     return Outcome::Failed { step: k, t: now, cause: describe(&e) };
                 }
                 self.physics_steps += 1;
+                if let Some(loads) = self.loads.as_mut() {
+                    loads.record(now, dt, plant.efforts());
+                }
                 plant.link_poses_f32(&mut poses);
                 let drums = match (self.cutting.as_mut(), &model.rock) {
                     (Some(cutting), Some(rock)) => cutting.cut(rock, &poses),
@@ -155,6 +168,9 @@ impl State {
             }
             if let Some(cutting) = self.cutting.as_mut() {
                 cutting.end_control_step(k + 1, t + model.control_period);
+            }
+            if let Some(loads) = self.loads.as_mut() {
+                loads.end_control_step();
             }
             progress(k + 1);
         }

@@ -154,6 +154,9 @@ pub struct Summary {
     pub monitor_queries: usize,
     pub monitor_sweeps: usize,
     pub paper: PaperFigures,
+    /// The picks' loads, the drives' efforts and the overloads, with a rock and `loads` on.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub loads: Option<crate::sim::loads::LoadsSummary>,
 }
 
 /// The rock's figures of a run: excavation and forming quality.
@@ -349,6 +352,7 @@ impl Summary {
             monitor_queries: m.queries,
             monitor_sweeps: m.sweeps,
             paper: PaperFigures::table_3(),
+            loads: crate::sim::loads::LoadsSummary::of(model, run),
         }
     }
 }

@@ -14,6 +14,7 @@ pub struct Cutter {
     spin_rate: f64,
     power: f64,
     reach: f64,
+    line_spacing: f64,
     law: ForceLaw,
     layout: Layout,
     tips: Vec<Tip>,
@@ -46,6 +47,7 @@ impl Cutter {
             spin_rate: spec.rpm * TAU / 60.0,
             power: spec.power * 1e3,
             reach: spec.picks.reach,
+            line_spacing: spec.picks.line_spacing,
             law: ForceLaw::new(spec),
             layout,
             tips,
@@ -65,6 +67,16 @@ impl Cutter {
     /// Deepest chip a pick can take, m.
     pub fn reach(&self) -> f64 {
         self.reach
+    }
+
+    /// Axial distance s between the lateral cutting lines, m.
+    pub fn line_spacing(&self) -> f64 {
+        self.line_spacing
+    }
+
+    /// Radius of the lateral tips' circle, m.
+    pub fn tip_radius(&self) -> f64 {
+        self.tips.first().map_or(0.0, |t| t.position.xy().norm())
     }
 
     /// The pick-force law.

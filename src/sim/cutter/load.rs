@@ -49,6 +49,9 @@ pub struct DrumLoad {
     pub mean_depth: f64,
     /// Σ FC_i |u_i|, the rate of work along the picks' paths, W.
     pub cutting_work_rate: f64,
+    /// −Σ F_i · u_i, the rate of work of every pick force (FC and FN) along its tip's path,
+    /// W: the drive's power plus the work rate of the arms pushing the drum, −(F·v + M·ω).
+    pub pick_work_rate: f64,
     /// The picks demanded more than the drive's power, and every pick force was scaled down to it.
     pub overloaded: bool,
 }
@@ -103,7 +106,7 @@ pub fn drum_load(
 
     let mut force = Vector3::zeros();
     let mut torque = Vector3::zeros();
-    let (mut in_contact, mut cutting, mut depth_sum, mut work_rate) = (0, 0, 0.0, 0.0);
+    let (mut in_contact, mut cutting, mut depth_sum, mut work_rate, mut pick_work) = (0, 0, 0.0, 0.0, 0.0);
     for tip in cutter.tips() {
         // the tip and its outward normal in W
         let r = rotation * tip.position;
@@ -139,6 +142,7 @@ pub fn drum_load(
         force += pick_force;
         torque += r.cross(&pick_force);
         work_rate += f.cutting * speed;
+        pick_work -= pick_force.dot(&u);
     }
 
     // what the drive must supply, within its power
@@ -157,9 +161,17 @@ pub fn drum_load(
         picks_cutting: cutting,
         mean_depth: if cutting > 0 { depth_sum / cutting as f64 } else { 0.0 },
         cutting_work_rate: work_rate * k,
+        pick_work_rate: pick_work * k,
         overloaded,
     };
-    let sums = [load.drive_torque, load.power, load.demanded_power, load.mean_depth, load.cutting_work_rate];
+    let sums = [
+        load.drive_torque,
+        load.power,
+        load.demanded_power,
+        load.mean_depth,
+        load.cutting_work_rate,
+        load.pick_work_rate,
+    ];
     if finite(&load.force) && finite(&load.torque) && finite(&sums) { load } else { DrumLoad::default() }
 }
 

@@ -7,13 +7,16 @@
 //! - [`force`]: (rock strength, chip depth, pick angles) ⇒ one pick's FC and FN
 //! - [`drum`]: `CutterSpec` ⇒ `Cutter`, the spec in SI with its layout
 //! - [`load`]: (`Cutter`, pose, velocities, spin angle, `RockAt`) ⇒ `DrumLoad`
+//! - [`energy`]: (`Cutter`, rock, feed or sump) ⇒ the specific energy the model implies, the feed speed at the drive's power
 
 pub mod layout;
 pub mod force;
 pub mod drum;
 pub mod load;
+pub mod energy;
 
 pub use drum::Cutter;
+pub use energy::{feed_speed_for_power, specific_energy};
 pub use force::{ForceLaw, PickForce, evans_peak, goktan_peak};
 pub use layout::{Face, Layout, Pick};
 pub use load::{DrumLoad, RockAt, drum_load};

@@ -5,7 +5,11 @@
 //! - the mode-2 scenario end to end: load, check, simulate (physics, controller and
 //!   monitor), summarise and write every output into a fresh folder;
 //! - the monitor alone over the mode-2 cycle: 4601 checks of link poses along the plan
-//!   at the 10 ms physics step, and per control step (ten checks).
+//!   at the 10 ms physics step, and per control step (ten checks);
+//! - a run with rock, with and without the cutting loads: `mode2_cutting.ron` (the
+//!   mode-2 cycle into coal; the loads change the motion, hence what is cut) and `mode2.ron`
+//!   (the same motion either way: the load stage's own cost) simulated, `loads` on and off
+//!   (`cargo bench --bench scenario -- rock`).
 
 use std::hint::black_box;
 use std::path::Path;
@@ -70,6 +74,22 @@ fn scenario(c: &mut Criterion) {
             k += 1;
         })
     });
+    group.finish();
+
+    // a run with rock, the picks' loads on and off
+    let mut group = c.benchmark_group("rock");
+    group.sample_size(10);
+    let off = || vec!["loads=false".to_string()];
+    for (name, file, sets) in [
+        ("mode2_cutting, loads", "mode2_cutting", vec![]),
+        ("mode2_cutting, no loads", "mode2_cutting", off()),
+        ("mode2 out of reach, loads", "mode2", vec![]),
+        ("mode2 out of reach, no loads", "mode2", off()),
+    ] {
+        let file = Scenario::load(Path::new(&format!("scenarios/{file}.ron")), &sets).unwrap();
+        let model = Model::build(&file).unwrap();
+        group.bench_function(name, |b| b.iter(|| black_box(dacr::sim::run(&model, &mut |_| {}))));
+    }
     group.finish();
 }
 

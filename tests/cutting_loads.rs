@@ -276,3 +276,37 @@ fn the_hard_band_overloads_the_arm_that_meets_it_and_the_relative_law_passes_it_
         assert!(d > 1.0, "{law}: arm–arm distance down to {d} m");
     }
 }
+
+#[test]
+fn the_joint_space_law_commands_the_plans_rate_plus_its_position_loop() {
+    let file = Scenario::from_ron_str(
+        "(initial: (joints: None), controller: (law: JointSpace, joint_gain: 2.0))",
+        Path::new("inline.ron"),
+        &[],
+    )
+    .unwrap();
+    let model = Model::build(&file).unwrap();
+    let (t, dt) = (5.0, model.control_period);
+    let (now, next) = (model.reference.at(t), model.reference.at(t + dt));
+    // 10 mrad behind the plan on the left pitch
+    let mut q = now.q.clone();
+    q[2] -= 0.01;
+    let state = dacr::sim::plant::JointState { t, q, q_dot: now.q_dot.clone() };
+    let step = dacr::sim::controller::command(&model, &state, t).unwrap();
+    for d in 1..7 {
+        let behind = if d == 2 { 0.01 } else { 0.0 };
+        let expected = (next.q[d] - now.q[d]) / dt + 2.0 * behind;
+        let got = step.command.q_dot[d] / step.rate_scale;
+        assert!((got - expected).abs() < 1e-9, "joint {d}: {got} rad/s, the law gives {expected}");
+    }
+}
+
+#[test]
+fn a_joint_gain_out_of_range_is_refused_with_its_file_and_field() {
+    for gain in ["-1.0", "11.0"] {
+        let text = format!("(controller: (law: JointSpace, joint_gain: {gain}))");
+        let file = Scenario::from_ron_str(&text, Path::new("bad.ron"), &[]).unwrap();
+        let message = Model::build(&file).unwrap_err().to_string();
+        assert!(message.contains("bad.ron") && message.contains("controller.joint_gain"), "gain {gain}: {message}");
+    }
+}

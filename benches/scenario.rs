@@ -79,11 +79,11 @@ fn scenario(c: &mut Criterion) {
     // a run with rock, the picks' loads on and off
     let mut group = c.benchmark_group("rock");
     group.sample_size(10);
-    let off = || vec!["loads=false".to_string()];
+    let (on, off) = (|| vec!["loads=true".to_string()], || vec!["loads=false".to_string()]);
     for (name, file, sets) in [
         ("mode2_cutting, loads", "mode2_cutting", vec![]),
         ("mode2_cutting, no loads", "mode2_cutting", off()),
-        ("mode2 out of reach, loads", "mode2", vec![]),
+        ("mode2 out of reach, loads", "mode2", on()),
         ("mode2 out of reach, no loads", "mode2", off()),
     ] {
         let file = Scenario::load(Path::new(&format!("scenarios/{file}.ron")), &sets).unwrap();

@@ -38,8 +38,10 @@ pub const SCENARIOS: &[ShippedFile] = shipped_scenarios![
     "collision_paper_virtual_link.ron",
     "collision_synchronous_swing.ron",
     "continuity.ron",
+    "hard_band.ron",
     "mode1.ron",
     "mode2.ron",
+    "mode2_cutting.ron",
     "plan_5p2x4.ron",
     "sweep_gains.ron",
     "sweep_mode2_64.ron",
@@ -224,7 +226,7 @@ mod tests {
         let mode2 = SCENARIOS.iter().find(|f| f.name() == "mode2.ron").unwrap();
         let source = Source::Shipped(mode2);
         assert_eq!(source.resolve(Path::new("../urdf/dacr.urdf")), Resolved::Shipped(&URDF), "the URDF");
-        assert_eq!(source.resolve(Path::new("./mode1.ron")), Resolved::Shipped(&SCENARIOS[4]), "a sibling");
+        assert_eq!(source.resolve(Path::new("./mode1.ron")), Resolved::Shipped(&SCENARIOS[5]), "a sibling");
         assert_eq!(
             source.resolve(Path::new("../urdf/other.urdf")),
             Resolved::File(PathBuf::from("scenarios/../urdf/other.urdf")),

@@ -111,24 +111,26 @@ fn a_constant_force_on_a_head_held_still_gives_joint_efforts_of_minus_j_transpos
 
 #[test]
 fn in_air_no_load_acts_and_mode2_moves_as_it_does_without_loads() {
-    // mode2.ron: the face out of the drums' reach
-    let with = scenario_model("mode2.ron", &[]);
-    let without = scenario_model("mode2.ron", &["loads=false"]);
+    // mode2.ron: the face out of the drums' reach; loads on, and as shipped (off)
+    let with = scenario_model("mode2.ron", &["loads=true"]);
+    let without = scenario_model("mode2.ron", &[]);
     let (run, summary) = run_and_summarise(&with);
     let (bare, bare_summary) = run_and_summarise(&without);
-    let loads = run.loads.as_ref().expect("mode2.ron has a rock, so loads are on");
+    let loads = run.loads.as_ref().expect("mode2.ron has a rock, and loads are on");
     for (arm, h) in loads.heads.iter().enumerate() {
         assert_eq!((h.drive_energy, h.peak_force, h.cutting_steps), (0.0, 0.0, 0), "head {arm}: in air, no load");
     }
     assert!(loads.samples.iter().all(|s| s.heads.iter().all(|h| h.force == [0.0; 3] && h.picks_in_contact == 0)));
-    assert!(bare.loads.is_none(), "loads=false: no loads stage");
+    assert!(bare.loads.is_none(), "loads off: no loads stage");
 
     // the same motion, the same monitor, the same summary but for the loads block
     assert_eq!(run.samples, bare.samples, "every control sample is the same");
     assert_eq!(run.monitor.events, bare.monitor.events, "the same events");
     let mut json = serde_json::to_value(&summary).unwrap();
     json.as_object_mut().unwrap().remove("loads");
-    assert_eq!(json, serde_json::to_value(&bare_summary).unwrap(), "summary.json but the loads block");
+    let mut bare_json = serde_json::to_value(&bare_summary).unwrap();
+    assert_eq!(bare_json.as_object_mut().unwrap().remove("loads"), None, "no loads block when off");
+    assert_eq!(json, bare_json, "summary.json but the loads block");
     let (a, b) = (dacr::sim::outputs::timeseries_csv(&with, &run), dacr::sim::outputs::timeseries_csv(&without, &bare));
     for (k, (line, bare_line)) in a.lines().zip(b.lines()).enumerate() {
         assert!(line.starts_with(bare_line), "timeseries.csv line {k}: the existing columns are unchanged");

@@ -72,9 +72,11 @@ pub struct Scenario {
     pub clearance: ClearanceSpec,
     /// Output folder (default: `out/<name>` in the current folder).
     pub output: Option<PathBuf>,
-    /// Whether the picks' forces act on the cutter heads in the physics (default: true).
-    /// They act only where a drum is in rock, so a run whose drums stay clear of the face
-    /// moves as it would without them; `false` also leaves the load outputs out.
+    /// Whether the picks' forces act on the cutter heads in the physics, with the load
+    /// outputs (default: false, until planned cycles set their feed from the drives' power:
+    /// at the planned speeds every cycle into rock overloads its drives). They act only
+    /// where a drum is in rock, so a run whose drums stay clear of the face moves as it
+    /// would without them.
     pub loads: bool,
 }
 
@@ -98,7 +100,7 @@ impl Default for Scenario {
             right_cutter: None,
             clearance: ClearanceSpec::default(),
             output: None,
-            loads: true,
+            loads: false,
         }
     }
 }

@@ -65,7 +65,7 @@ fn one_pick_takes_the_evans_force_of_its_chip_in_the_stratum_it_is_in() {
 fn a_constant_force_on_a_head_held_still_gives_joint_efforts_of_minus_j_transpose_f() {
     // the rail held by its servo at 0.5 m, the arms held still by their velocity servos
     let model = inline(
-        "(mode: Mode2, rail_speed: 0.0, duration: 3.0,
+        "(mode: Mode2, rail_speed: 0.0, duration: 3.0, loads: true,
           initial: (rail: 0.5, joints: [-0.8, 0.5, 4.4, 0.8, 0.4, 4.5]))",
     );
     let mut plant = Plant::new(&model).unwrap();

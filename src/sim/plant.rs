@@ -103,6 +103,8 @@ pub struct Plant {
     ranges: Vec<(f64, f64)>,
     t: f64,
     dt: f64,
+    /// Whether the drives' efforts are worked out after each step (with `loads` on).
+    track_efforts: bool,
     /// The generalized velocities as the last step began.
     v_before: Vec<f32>,
     /// The drives' efforts over the last step, column order, N or N·m.
@@ -168,6 +170,7 @@ impl Plant {
             ranges,
             t: 0.0,
             dt: model.physics_step,
+            track_efforts: model.scenario.loads,
             v_before: vec![0.0; robot.ndofs()],
             efforts: vec![0.0; robot.ndofs()],
             column: rapier3d::na::DVector::zeros(robot.ndofs()),
@@ -220,21 +223,27 @@ impl Plant {
         );
     }
 
-    /// Advances the physics by one step, and works out the efforts the drives applied in it.
+    /// Advances the physics by one step, and (with the scenario's `loads` on) works out the
+    /// efforts the drives applied in it.
     pub fn step(&mut self) -> Result<(), PlantError> {
-        let mb = self.world.multibody_joints.get(self.handle).expect("the robot's multibody").0;
-        for (v, &now) in self.v_before.iter_mut().zip(mb.generalized_velocity().iter()) {
-            *v = now;
+        if self.track_efforts {
+            let mb = self.world.multibody_joints.get(self.handle).expect("the robot's multibody").0;
+            for (v, &now) in self.v_before.iter_mut().zip(mb.generalized_velocity().iter()) {
+                *v = now;
+            }
         }
         self.world.step();
         self.t += self.dt;
         self.health()?;
-        self.update_efforts();
+        if self.track_efforts {
+            self.update_efforts();
+        }
         Ok(())
     }
 
     /// The generalized force each drive applied over the last step, column order, N or N·m
     /// (positive along the joint's axis); a load F on a head held still is held by −Jᵀ F.
+    /// Zero unless the scenario has `loads` on.
     ///
     /// rapier does not report a multibody motor's impulse, so it is recovered from the
     /// step's momentum balance in reduced coordinates. rapier integrates the free motion

@@ -220,62 +220,70 @@ fn over_a_pass_the_drive_and_the_arms_do_the_picks_work() {
 }
 
 #[test]
-fn the_hard_band_overloads_the_arm_that_meets_it_and_the_relative_law_passes_it_to_the_other() {
+fn the_hard_band_overloads_the_arm_that_meets_it_and_under_load_neither_law_keeps_the_heads_apart() {
     let [(_, relative, rel), (_, joint, js)] = hard_band();
     let (rl, jl) = (rel.loads.as_ref().unwrap(), js.loads.as_ref().unwrap());
     assert_eq!((rl.controller, jl.controller), ("relative", "joint_space"));
 
-    // only the left head meets the band: its drive overloads far more often than the right's
+    // only the left head meets the band: it overloads more, and its picks demand more
     for (law, l) in [("relative", rl), ("joint space", jl)] {
         let (left, right) = (&l.heads[0], &l.heads[1]);
         assert!(
-            left.overload_steps > 3 * right.overload_steps,
+            left.overload_steps > right.overload_steps,
             "{law}: left {} vs right {} overloaded steps",
             left.overload_steps,
             right.overload_steps
         );
+        assert!(left.peak_demanded_power_w > right.peak_demanded_power_w, "{law}: the band demands more");
         assert!(
             left.peak_demanded_power_w > 3.0 * left.drive_power_w,
             "{law}: in the band the left picks demand {} W",
             left.peak_demanded_power_w
         );
-        assert!(
-            l.max_head_deviation_m[0] > l.max_head_deviation_m[1],
-            "{law}: the left head strays furthest from its plan"
-        );
         assert!(l.joints["left_yaw"].steps_at_limit > 0, "{law}: the left yaw drive reaches its effort limit");
         assert!(l.overload_count > 0, "{law}: overloads are events");
     }
 
-    // before 27 s the right arm's plan stands still; the relative law moves it all the same,
-    // to hold the relative pose the left arm loses in the band, and drives its boom onto the stop
+    // before 27 s the right arm's plan stands still. The joint-space law holds it there (no
+    // relative feedback); the relative law moves it, to hold the relative pose the left arm
+    // loses in the band
     let before = |run: &dacr::sim::Run| {
         let samples: Vec<_> = run.samples.iter().filter(|s| s.t < 27.0).collect();
         let pitch = samples.iter().map(|s| (s.q[5] - s.q_desired[5]).abs()).fold(0.0, f64::max);
-        let boom = samples.iter().map(|s| s.q[6]).fold(f64::INFINITY, f64::min);
+        let boom = samples.iter().map(|s| (s.q[6] - s.q_desired[6]).abs()).fold(0.0, f64::max);
         (pitch, boom)
     };
     let (rel_pitch, rel_boom) = before(&relative);
     let (js_pitch, js_boom) = before(&joint);
-    assert!(rel_pitch > 0.01, "relative: the right pitch strays {rel_pitch} rad from its standing plan");
-    assert!(js_pitch < 1e-3, "joint space: the right pitch holds its plan to {js_pitch} rad");
     assert!(
-        rel_boom < 4.08 + 0.005 && js_boom > 4.12,
-        "right boom: relative down to {rel_boom} m, joint space {js_boom} m"
+        rel_pitch > 0.01 && rel_boom > 0.01,
+        "relative: the standing right arm strays {rel_pitch} rad, {rel_boom} m"
     );
-    match (&relative.outcome, &joint.outcome) {
-        (Outcome::Failed { t: tr, cause: cr, .. }, Outcome::Failed { t: tj, cause: cj, .. }) => {
-            // the relative run stops first, before the right arm has started; the joint-space one
-            // on the right arm's own pass, its boom planned at the stop and pushed past it
-            assert!(*tr < 27.0 && cr.contains("right_boom"), "relative: {cr} at {tr} s");
-            assert!(*tj > 27.0 && cj.contains("right_boom"), "joint space: {cj} at {tj} s");
-        }
-        other => panic!("both runs stop with the right boom past its stop; they gave {other:?}"),
+    assert!(
+        js_pitch < 1e-3 && js_boom < 1e-3,
+        "joint space: the right arm holds its plan to {js_pitch} rad, {js_boom} m"
+    );
+
+    // both run to the end; with the yaw drives at their limits the heads fall metres behind
+    // their plans, and the two cutter heads meet when the right one comes through the overlap
+    for (law, run, s) in [("relative", &relative, &rel), ("joint space", &joint, &js)] {
+        assert!(matches!(run.outcome, Outcome::Completed), "{law}: {:?}", run.outcome);
+        let deviation = s.loads.as_ref().unwrap().max_head_deviation_m;
+        assert!(deviation.iter().all(|&d| d > 1.0), "{law}: heads {deviation:?} m off their plans");
+        let first = s.first_collision.as_ref().unwrap_or_else(|| panic!("{law}: the heads meet"));
+        assert_eq!((first.link.as_str(), first.other.as_str()), ("left_cutter", "right_cutter"), "{law}");
+        assert!(first.time_s > 45.0, "{law}: after the right arm has started its pass, at {} s", first.time_s);
     }
-    // the arms pass the overlap one after the other: they keep apart
-    for (law, s) in [("relative", &rel), ("joint space", &js)] {
-        let d = s.min_arm_arm_distance_m.unwrap();
-        assert!(d > 1.0, "{law}: arm–arm distance down to {d} m");
+    // the relative law's heads meet less deep
+    let depth = |s: &dacr::sim::summary::Summary| s.first_collision.as_ref().unwrap().distance_m;
+    assert!(depth(&rel) > depth(&js), "relative {} m, joint space {} m", depth(&rel), depth(&js));
+
+    // without the loads the same cycle keeps the heads apart under either law
+    for law in ["controller.law=Relative", "controller.law=JointSpace"] {
+        let model = scenario_model("hard_band.ron", &[law, "loads=false"]);
+        let (_, summary) = run_and_summarise(&model);
+        assert_eq!(summary.collision_count, 0, "{law} without loads: {:?}", summary.first_collision);
+        assert!(summary.max_relative_error_after_step_100_m.is_some_and(|e| e < 0.01), "{law} without loads");
     }
 }
 

@@ -34,6 +34,11 @@ fn a_rectangular_and_an_arched_plan_of_one_size_get_files_of_their_own() {
     }
     let rectangular = std::fs::read_to_string(folder.join("plan_5p2x4.ron")).unwrap();
     assert!(rectangular.contains("rectangular section"), "the rectangular plan was not overwritten by the arched one");
+    // what the command writes, checked by its run, is what the repository ships
+    for file in ["plan_5p2x4.ron", "plan_5p2x4_arch1p5.ron"] {
+        let shipped = std::fs::read_to_string(common::repo_path(&format!("scenarios/{file}"))).unwrap();
+        assert!(std::fs::read_to_string(folder.join(file)).unwrap() == shipped, "{file} differs from the shipped one");
+    }
     let _ = std::fs::remove_dir_all(&folder);
 }
 

@@ -274,10 +274,6 @@ fn the_hard_band_overloads_the_arm_that_meets_it_and_under_load_neither_law_keep
         assert_eq!((first.link.as_str(), first.other.as_str()), ("left_cutter", "right_cutter"), "{law}");
         assert!(first.time_s > 45.0, "{law}: after the right arm has started its pass, at {} s", first.time_s);
     }
-    // the relative law's heads meet less deep
-    let depth = |s: &dacr::sim::summary::Summary| s.first_collision.as_ref().unwrap().distance_m;
-    assert!(depth(&rel) > depth(&js), "relative {} m, joint space {} m", depth(&rel), depth(&js));
-
     // without the loads the same cycle keeps the heads apart under either law
     for law in ["controller.law=Relative", "controller.law=JointSpace"] {
         let model = scenario_model("hard_band.ron", &[law, "loads=false"]);

@@ -283,12 +283,19 @@ fn a_plan_that_holds_at_full_speed_is_written_as_planned() {
 
 #[test]
 fn the_shipped_arched_scenarios_are_what_the_planner_writes() {
-    for (width, height, rise, file) in
-        [(5.0, 3.5, 2.5, "scenarios/plan_5x3p5_arch2p5.ron"), (5.2, 4.0, 1.5, "scenarios/plan_5p2x4_arch1p5.ron")]
-    {
+    // as planned with the slowdown their check run chose, which each file's header states
+    // (`dacr plan` itself, check and all, is held to plan_5p2x4_arch1p5.ron in tests/cli_plan.rs)
+    for (width, height, rise, file, slowdown) in [
+        (5.0, 3.5, 2.5, "scenarios/plan_5x3p5_arch2p5.ron", 2.0),
+        (5.2, 4.0, 1.5, "scenarios/plan_5p2x4_arch1p5.ron", 1.0),
+    ] {
         let target = repo_path(file);
-        let plan = plan_for(width, height, rise, &target).unwrap();
         let shipped = std::fs::read_to_string(&target).unwrap();
+        assert_eq!(shipped.contains(&format!("slowed {slowdown}x")), slowdown != 1.0, "{file}'s header");
+        let base = Scenario::from_ron_str("()", Path::new("plan.ron"), &[]).unwrap();
+        let robot = scenario_robot(&base).unwrap();
+        let spec = PlanSpec { arch_rise: rise, slowdown, ..PlanSpec::section(width, height) };
+        let plan = plan(&base, &robot, &spec, &target).unwrap();
         assert!(
             plan.scenario_text == shipped,
             "regenerate with: dacr plan --section {width}x{height} --arch {rise} --out {file} --force"

@@ -84,6 +84,7 @@ fn one_seed_gives_one_rock_byte_for_byte_and_another_seed_another() {
             "rock=(face: Some(5.08), strength_field: Some((seed: {seed})), section: Some((center_y: 0.0, width: 5.2, floor: -0.5, wall_height: 4.0)))"
         )
     };
+    // with the cutting loads on, so that the strength field reaches the outputs
     let run = |seed: u64, name: &str| {
         let out = scratch(name);
         let output = dacr(&[
@@ -94,6 +95,8 @@ fn one_seed_gives_one_rock_byte_for_byte_and_another_seed_another() {
             "--set",
             &rock(seed),
             "--set",
+            "loads=true",
+            "--set",
             "duration=8.0",
             "--out",
             out.to_str().unwrap(),
@@ -101,11 +104,16 @@ fn one_seed_gives_one_rock_byte_for_byte_and_another_seed_another() {
         assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
         outputs_of(&out)
     };
-    let (first, again) = (run(7, "rock_seed_7_a"), run(7, "rock_seed_7_b"));
-    assert!(first.len() >= 5, "{:?}", first.iter().map(|f| &f.0).collect::<Vec<_>>());
+    let (first, again, other) = (run(7, "rock_seed_7_a"), run(7, "rock_seed_7_b"), run(8, "rock_seed_8"));
+    let names = |files: &[(String, Vec<u8>)]| files.iter().map(|f| f.0.clone()).collect::<Vec<_>>();
+    assert!(first.len() >= 5, "{:?}", names(&first));
+    assert_eq!(names(&first), names(&again));
     for ((name, a), (_, b)) in first.iter().zip(&again) {
         assert!(a == b, "{name} differs between two runs of one seed");
     }
+    // the loads follow the rock's strength: another seed, other forces in the time series
+    let series = |files: &[(String, Vec<u8>)]| files.iter().find(|f| f.0 == "timeseries.csv").unwrap().1.clone();
+    assert!(series(&first) != series(&other), "seeds 7 and 8 give the same time series");
 
     // another seed: another strength everywhere the field is drawn
     let model = |seed: u64| scenario_model("plan_5p2x4.ron", &[&rock(seed)]);
@@ -150,7 +158,8 @@ fn fail_on_underbreak_fails_a_run_leaving_rock_in_the_section_beyond_the_toleran
         "{}",
         String::from_utf8_lossy(&strict.stderr)
     );
-    // the 0.1 m a round head leaves in the corners passes a 0.17 m tolerance
+    // the corners' underbreak (0.100 m measured, within the 0.146 m a round head may leave
+    // in a square corner) passes a 0.17 m tolerance
     let tolerant = run(&["--fail-on", "underbreak", "--fail-on", "collision", "--underbreak-tolerance", "0.17"]);
     assert_eq!(tolerant.status.code(), Some(0), "{}", String::from_utf8_lossy(&tolerant.stderr));
     let bad = run(&["--fail-on", "underbreak", "--underbreak-tolerance", "-1"]);
@@ -160,7 +169,8 @@ fn fail_on_underbreak_fails_a_run_leaving_rock_in_the_section_beyond_the_toleran
 
 #[test]
 fn the_shipped_arched_plan_cuts_its_section_without_touching_its_laneway() {
-    let model = scenario_model("plan_5x3p5_arch2p5.ron", &[]);
+    // at the 2.5 ms physics step the plan's check ran at (converged; 10 ms reads |e_p| low)
+    let model = scenario_model("plan_5x3p5_arch2p5.ron", &["physics_step=0.0025"]);
     let (_, summary) = run_and_summarise(&model);
     assert_eq!(summary.collision_count, 0, "{:?}", summary.first_collision);
     assert!(summary.convergence_step.is_some_and(|k| k <= 100));

@@ -145,7 +145,7 @@ pub fn run(args: &PlanArgs) -> Result<ExitCode> {
         plan.path_duration,
         plan.start_offset,
         plan.cycle_duration,
-        plan.cycle_duration * base.scenario.rail_speed
+        plan.cycle_duration * base.scenario.rail_speed / plan.spec.slowdown
     );
     println!(
         "head centres at least {:.3} m apart; at most {:.3} m off the face plane between joint points",
@@ -156,12 +156,13 @@ pub fn run(args: &PlanArgs) -> Result<ExitCode> {
     }
     let summary = &checked.verdict.summary;
     println!(
-        "run before it was written{}: converged at step {}, max |e_p| after step 100 {:.4} m, no collision, min arm-arm {:.3} m, min arm-wall {:.3} m",
+        "run before it was written{} at a {} s physics step: converged at step {}, max |e_p| after step 100 {:.4} m, {} collision(s), min arm-arm {:.3} m",
         if plan.spec.slowdown > 1.0 { format!(" (slowed {}x)", plan.spec.slowdown) } else { String::new() },
+        summary.physics_step_s,
         summary.convergence_step.map_or("-".into(), |k| k.to_string()),
         summary.max_relative_error_after_step_100_m.unwrap_or(0.0),
+        summary.collision_count,
         summary.min_arm_arm_distance_m.unwrap_or(f64::INFINITY),
-        summary.min_arm_wall_distance_m.unwrap_or(f64::INFINITY),
     );
     if let Some(c) = &summary.cutting {
         println!(

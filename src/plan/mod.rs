@@ -242,19 +242,25 @@ pub fn checked(base: &ScenarioFile, robot: &Robot, spec: &PlanSpec, target: &Pat
         std::iter::once(spec.pass_margin).chain(PASS_MARGINS.into_iter().filter(|&m| m > spec.pass_margin)).collect();
     let mut attempts: Vec<Attempt> = Vec::new();
     let mut advice = "";
-    let (mut from, mut underbreak) = (0, None);
-    'margins: for &pass_margin in &margins {
+    let (mut from, mut passes, mut underbreak) = (0, None, None);
+    'margins: for (m, &pass_margin) in margins.iter().enumerate() {
         // a plan slowed for the controller stays slowed with denser passes
         for (k, factor) in SLOWDOWNS.into_iter().enumerate().skip(from) {
+            let first_of_margin = k == from;
             from = k;
             let spec = PlanSpec { pass_margin, slowdown: spec.slowdown * factor, ..spec.clone() };
             let plan = match plan(base, robot, &spec, target) {
                 Err(PlanError::RailTooShort { .. }) if !attempts.is_empty() => {
-                    advice = "; slower, the cycle outruns the rail";
+                    advice = "; the cycle with denser passes outruns the rail";
                     break 'margins;
                 }
                 other => other?,
             };
+            // a denser margin that gives as many passes as the last run is the same plan
+            if m > 0 && first_of_margin && passes == Some(plan.levels.len()) {
+                continue 'margins;
+            }
+            passes = Some(plan.levels.len());
             let verdict = verify(&plan.scenario_text, target, plan.head.inscribed, plan.spacing)?;
             if verdict.faults.is_empty() {
                 return Ok(Checked { plan, verdict, attempts });
@@ -262,7 +268,11 @@ pub fn checked(base: &ScenarioFile, robot: &Robot, spec: &PlanSpec, target: &Pat
             let faults = verdict.faults.clone();
             attempts.push(Attempt { slowdown: spec.slowdown, pass_margin, faults });
             let faults = &attempts.last().expect("just pushed").faults;
-            if faults.iter().any(|f| matches!(f, Fault::Collision { .. } | Fault::Failed { .. })) {
+            if faults.iter().any(|f| matches!(f, Fault::Failed { .. })) {
+                advice = "; a run that fails is not mended by time or passes";
+                break 'margins;
+            }
+            if faults.iter().any(|f| matches!(f, Fault::Collision { .. })) {
                 advice = "; a plan that collides is not mended by time or passes";
                 break 'margins;
             }
@@ -278,7 +288,11 @@ pub fn checked(base: &ScenarioFile, robot: &Robot, spec: &PlanSpec, target: &Pat
             advice = "; slowed to the most it may be, the controller still cannot follow it";
             break;
         };
-        advice = "; with the densest passes tried, the S path still leaves the rock between the passes' ends";
+        advice = if last.iter().any(Fault::mended_by_time) {
+            "; slowed to the most it may be the controller still cannot follow it, and the passes leave rock between their ends"
+        } else {
+            "; denser passes (pass margins up to 0.4) do not take the rock the S path leaves between the passes' ends"
+        };
         // denser passes that leave as much are no way out
         if underbreak.is_some_and(|before: f64| left > before - 0.005) {
             break;

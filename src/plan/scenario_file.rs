@@ -50,7 +50,7 @@ pub(super) fn scenario_text(
     if spec.slowdown != 1.0 || spec.pass_margin != PlanSpec::section(1.0, 1.0).pass_margin {
         let _ = writeln!(
             out,
-            "// Its check run made it: slowed {}x (the rail too), pass margin {} (see README, \"Plan\").",
+            "// Its check run made it: slowed {}x (the rail too), pass margin {} (docs/plan.md, \"Checked by running\").",
             spec.slowdown, spec.pass_margin
         );
     }

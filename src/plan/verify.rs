@@ -3,22 +3,31 @@
 //!
 //! A plan holds when its run completes with no collision, the controller follows it (the
 //! relative position converged within [`MAX_CONVERGENCE_STEP`] control steps and |e_p| at most
-//! [`MAX_TRACKING_ERROR_M`] from that step on) and, with a rock, it leaves no underbreak thicker
-//! than the cusp its passes leave (see [`underbreak_limit`]).
+//! [`MAX_TRACKING_ERROR_M`] from step 100 on) and, with a rock, it leaves no underbreak thicker
+//! than the cusp its passes leave (see [`underbreak_limit`]). The check runs at a physics
+//! step of at most [`CHECK_PHYSICS_STEP`], whatever the written file's: at the default 10 ms
+//! a planned cycle's |e_p| reads up to a quarter low (docs/performance.md).
 
 use std::path::Path;
 
 use crate::io::error::ScenarioError;
+use crate::scenario::Scenario;
+use crate::sim::model::Model;
 use crate::sim::run::{Outcome, run};
 use crate::sim::summary::Summary;
 
 use super::timing::build;
 
-/// The control step by which the relative position must have converged.
-pub const MAX_CONVERGENCE_STEP: usize = 100;
+/// The control step by which the relative position must have converged (the report's).
+pub const MAX_CONVERGENCE_STEP: usize = crate::sim::report::CONVERGENCE_WITHIN_STEPS as usize;
 
-/// The largest |e_p| a followed plan may show from control step 100 on, m.
-pub const MAX_TRACKING_ERROR_M: f64 = 0.02;
+/// The largest |e_p| a followed plan may show from control step 100 on, m (the
+/// convergence threshold).
+pub const MAX_TRACKING_ERROR_M: f64 = crate::sim::summary::CONVERGENCE_THRESHOLD_M;
+
+/// The longest physics step the check runs at, s: the cheapest whose figures agree with a
+/// 1 ms run's within 1 mm on the planned 5.2 x 4 m cycle (docs/performance.md).
+pub const CHECK_PHYSICS_STEP: f64 = 0.0025;
 
 /// The checked run of a plan.
 #[derive(Clone, Debug)]
@@ -84,7 +93,16 @@ pub fn underbreak_limit(r: f64, spacing: f64, cell: f64) -> f64 {
 
 /// Runs the scenario text of a plan, as the file `target`, and judges it.
 pub fn verify(text: &str, target: &Path, r: f64, spacing: f64) -> Result<Verdict, ScenarioError> {
-    let model = build(text, target)?;
+    let written = Scenario::from_ron_str(text, target, &[])?;
+    let (period, step) = (1.0 / written.scenario.control_rate, written.scenario.physics_step);
+    let model = if step > CHECK_PHYSICS_STEP {
+        // whole substeps of the control period, none longer than the check's step
+        let substeps = (period / CHECK_PHYSICS_STEP - 1e-9).ceil();
+        let fine = format!("physics_step={:?}", period / substeps);
+        Model::build(&Scenario::from_ron_str(text, target, &[fine])?)?
+    } else {
+        build(text, target)?
+    };
     let ran = run(&model, &mut |_| {});
     let summary = Summary::of(&model, &ran);
     let cell = model.rock.as_ref().map_or(0.0, |rock| rock.model.grid().cell);

@@ -7,7 +7,7 @@
 use crate::io::plot::{Panel, PlotError, Raster, Series, panels_svg};
 use crate::sim::cutting::CuttingReport;
 use crate::sim::model::Model;
-use crate::sim::rock::{DesignSection, Face};
+use crate::sim::rock::{DesignSection, Face, RockModel};
 
 /// The depth map's display cell, m (whole face cells are averaged into it).
 pub const DEPTH_CELL: f64 = 0.1;
@@ -77,14 +77,14 @@ fn depth_raster(face: &Face) -> Raster {
 
 /// The face cells at the station, each cut inside the design section, overbreak or
 /// underbreak (rock inside the design section); rock outside it, uncut, stays empty.
-fn section_raster(model: &Model, cutting: &CuttingReport, design: &DesignSection) -> Raster {
+fn section_raster(rock: &RockModel, cutting: &CuttingReport, design: &DesignSection) -> Raster {
     let face = &cutting.face;
     let grid = face.grid();
     let station = cutting.quality.station;
     let mut cells = Vec::with_capacity(grid.ny * grid.nz);
     for j in 0..grid.nz {
         for i in 0..grid.ny {
-            let (y, z) = model.rock.as_ref().map_or((0.0, 0.0), |rock| rock.model.cell_centre(i, j));
+            let (y, z) = rock.cell_centre(i, j);
             let inside = design.signed_distance(y, z) >= 0.0;
             let open = face.surface_x(i, j) > station;
             cells.push(match (inside, open) {
@@ -111,16 +111,18 @@ pub fn figures(model: &Model, cutting: &CuttingReport) -> Result<Vec<(String, St
     let quality = &cutting.quality;
     let mut figures = Vec::new();
 
+    let raster = depth_raster(&cutting.face);
     let depth = Panel {
         title: format!(
-            "depth removed beyond the initial face x = {:.3} m, averaged over {DEPTH_CELL} m cells",
-            rock.model.grid().x0
+            "depth removed beyond the initial face x = {:.3} m, averaged over {} m cells",
+            rock.model.grid().x0,
+            raster.cell
         ),
         x_label: "y (m), seen from ahead of the face".into(),
         y_label: "z (m)".into(),
         equal_axes: true,
         outlines: vec![("design section".into(), outline.clone())],
-        raster: Some(depth_raster(&cutting.face)),
+        raster: Some(raster),
         ..Panel::default()
     };
     figures.push(("fig_face_depth.svg".into(), panels_svg("The face as the drums left it", &[depth], 1)?));
@@ -138,7 +140,7 @@ pub fn figures(model: &Model, cutting: &CuttingReport) -> Result<Vec<(String, St
         y_label: "z (m)".into(),
         equal_axes: true,
         outlines: vec![("design section".into(), outline)],
-        raster: Some(section_raster(model, cutting, design)),
+        raster: Some(section_raster(&rock.model, cutting, design)),
         ..Panel::default()
     };
     figures

@@ -499,8 +499,9 @@ impl Monitor {
     /// whether the drum cuts and, if it is clear, how far: beyond the arch (its deepest
     /// point in the rock) it is as deep as that point, no contact query needed; else the
     /// distance and closest points of GJK alone (touching: 0), without the penetration
-    /// search a contact query makes on every triangle the drum crosses. None for any other
-    /// surface or shape.
+    /// search a contact query makes on every triangle the drum crosses. None (the contact
+    /// query then decides) for any other surface or shape, and for a drum that crosses the
+    /// mesh with its deepest point still inside the laneway.
     fn drum_against_arch(&self, i: usize, j: usize) -> Option<(f32, Vector, Vector)> {
         let surface = &self.surfaces[j];
         let bound = surface.bound;
@@ -518,7 +519,7 @@ impl Monitor {
             Ok(query::ClosestPoints::WithinMargin(on_surface, on_drum)) => {
                 ((on_drum - on_surface).length(), on_drum, on_surface)
             }
-            Ok(query::ClosestPoints::Intersecting) => (0.0, deepest, deepest),
+            // crossing the mesh with its deepest point inside: the contact query says how deep
             _ => return None,
         })
     }

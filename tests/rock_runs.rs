@@ -162,6 +162,9 @@ fn fail_on_underbreak_fails_a_run_leaving_rock_in_the_section_beyond_the_toleran
     // in a square corner) passes a 0.17 m tolerance
     let tolerant = run(&["--fail-on", "underbreak", "--fail-on", "collision", "--underbreak-tolerance", "0.17"]);
     assert_eq!(tolerant.status.code(), Some(0), "{}", String::from_utf8_lossy(&tolerant.stderr));
+    let alone = run(&["--underbreak-tolerance", "0.17"]);
+    assert_eq!(alone.status.code(), Some(2), "a tolerance without its check is refused");
+    assert!(String::from_utf8_lossy(&alone.stderr).contains("--fail-on underbreak"));
     let bad = run(&["--fail-on", "underbreak", "--underbreak-tolerance", "-1"]);
     assert_eq!(bad.status.code(), Some(2), "a refused input");
     assert!(String::from_utf8_lossy(&bad.stderr).contains("--underbreak-tolerance -1"));

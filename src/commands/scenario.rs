@@ -119,6 +119,9 @@ pub fn run(args: &ScenarioArgs) -> Result<ExitCode> {
     if !(args.underbreak_tolerance >= 0.0 && args.underbreak_tolerance.is_finite()) {
         anyhow::bail!("--underbreak-tolerance {}: give a thickness of 0 m or more", args.underbreak_tolerance);
     }
+    if args.underbreak_tolerance != 0.0 && !args.fail_on.iter().any(|f| matches!(f, FailOn::Underbreak)) {
+        anyhow::bail!("--underbreak-tolerance is the limit of --fail-on underbreak: give that too, or leave it out");
+    }
     let source = load(&args.file, &args.set, "scenario")?;
     let model = Model::build(&source)?;
     let target = args.out.clone().unwrap_or_else(|| model.output.clone());

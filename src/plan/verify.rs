@@ -16,8 +16,6 @@ use crate::sim::model::Model;
 use crate::sim::run::{Outcome, run};
 use crate::sim::summary::Summary;
 
-use super::timing::build;
-
 /// The control step by which the relative position must have converged (the report's).
 pub const MAX_CONVERGENCE_STEP: usize = crate::sim::report::CONVERGENCE_WITHIN_STEPS as usize;
 
@@ -101,7 +99,7 @@ pub fn verify(text: &str, target: &Path, r: f64, spacing: f64) -> Result<Verdict
         let fine = format!("physics_step={:?}", period / substeps);
         Model::build(&Scenario::from_ron_str(text, target, &[fine])?)?
     } else {
-        build(text, target)?
+        Model::build(&written)?
     };
     let ran = run(&model, &mut |_| {});
     let summary = Summary::of(&model, &ran);

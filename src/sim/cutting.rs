@@ -14,7 +14,7 @@ use rapier3d::na::Vector3;
 use crate::robot::Pose;
 use crate::sim::model::RockSetup;
 use crate::sim::plant::pose_to_f64;
-use crate::sim::rock::{Cut, Face, Quality, quality};
+use crate::sim::rock::{CellRect, Cut, Face, Quality, quality};
 
 /// Edge of the display grid the replay's face frames use, m (whole cells of the face's).
 pub const FRAME_CELL: f64 = 0.1;
@@ -212,13 +212,7 @@ impl FaceFrames {
             for iy in iy0..iy1.min(self.ny) {
                 let (i0, j0) = (iy * self.ratio, iz * self.ratio);
                 let (i1, j1) = ((i0 + self.ratio).min(grid.ny), (j0 + self.ratio).min(grid.nz));
-                let mut sum = 0.0;
-                for j in j0..j1 {
-                    for i in i0..i1 {
-                        sum += face.removed(i, j);
-                    }
-                }
-                let mm = (1000.0 * sum / ((i1 - i0) * (j1 - j0)) as f64).round() as u32;
+                let mm = (1000.0 * face.mean_removed(CellRect { i0, i1, j0, j1 })).round() as u32;
                 let k = iy + self.ny * iz;
                 if mm != self.last[k] {
                     self.last[k] = mm;

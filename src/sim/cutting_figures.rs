@@ -7,7 +7,7 @@
 use crate::io::plot::{Panel, PlotError, Raster, Series, panels_svg};
 use crate::sim::cutting::CuttingReport;
 use crate::sim::model::Model;
-use crate::sim::rock::{DesignSection, Face, RockModel};
+use crate::sim::rock::{CellRect, DesignSection, Face, RockModel};
 
 /// The depth map's display cell, m (whole face cells are averaged into it).
 pub const DEPTH_CELL: f64 = 0.1;
@@ -53,13 +53,7 @@ fn depth_raster(face: &Face) -> Raster {
         let (iy, iz) = (k % nx, k / nx);
         let (i0, j0) = (iy * ratio, iz * ratio);
         let (i1, j1) = ((i0 + ratio).min(grid.ny), (j0 + ratio).min(grid.nz));
-        let mut sum = 0.0;
-        for j in j0..j1 {
-            for i in i0..i1 {
-                sum += face.removed(i, j);
-            }
-        }
-        *depth = sum / ((i1 - i0) * (j1 - j0)) as f64;
+        *depth = face.mean_removed(CellRect { i0, i1, j0, j1 });
     }
     let deepest = depths.iter().copied().fold(0.0, f64::max);
     let band = if deepest > 0.0 { deepest / RAMP.len() as f64 } else { 1.0 };

@@ -360,6 +360,18 @@ impl Face {
         })
     }
 
+    /// The mean removal over the cells of `rect` (inside the grid, not empty), m, summed
+    /// row by row.
+    pub fn mean_removed(&self, rect: CellRect) -> f64 {
+        let mut sum = 0.0;
+        for j in rect.j0..rect.j1 {
+            for i in rect.i0..rect.i1 {
+                sum += self.removed(i, j);
+            }
+        }
+        sum / ((rect.i1 - rect.i0) * (rect.j1 - rect.j0)) as f64
+    }
+
     /// The rock removed so far, m³: Σ removed × cell².
     pub fn removed_volume(&self) -> f64 {
         let sum: f64 = self.removed.chunks_exact(self.stride).map(|row| row[..self.grid.ny].iter().sum::<f64>()).sum();

@@ -3,7 +3,8 @@
 //! `cargo bench --bench scenario`
 //!
 //! - the mode-2 scenario end to end: load, check, simulate (physics, controller and
-//!   monitor), summarise and write every output into a fresh folder;
+//!   monitor), summarise and write every output and the report into a fresh folder; and
+//!   the same as a whole `dacr scenario mode2.ron` process;
 //! - the monitor alone over the mode-2 cycle: 4601 checks of link poses along the plan
 //!   at the 10 ms physics step, and per control step (ten checks);
 //! - a run with rock, with and without the cutting loads: `mode2_cutting.ron` (the
@@ -23,8 +24,10 @@ use dacr::sim::model::Model;
 use dacr::sim::monitor::{Monitor, pose_to_f32};
 use dacr::sim::summary::Summary;
 
-fn mode2() -> Model {
-    let file = Scenario::load(Path::new("scenarios/mode2.ron"), &[]).expect("scenarios/mode2.ron loads");
+/// `mode2.ron` at a 10 ms physics step (the monitor's figures are per check at it).
+fn mode2_at_10_ms() -> Model {
+    let file = Scenario::load(Path::new("scenarios/mode2.ron"), &["physics_step=0.01".to_string()])
+        .expect("scenarios/mode2.ron loads");
     Model::build(&file).expect("scenarios/mode2.ron builds")
 }
 
@@ -39,15 +42,27 @@ fn scenario(c: &mut Criterion) {
             let staging = Staging::prepare(&out, dacr::sim::outputs::expected_size(&model)).unwrap();
             let run = dacr::sim::run(&model, &mut |_| {});
             let summary = Summary::of(&model, &run);
-            dacr::sim::outputs::write(&model, &run, &summary, &staging).unwrap();
+            let figures = dacr::sim::outputs::write(&model, &run, &summary, &staging).unwrap();
+            dacr::sim::report::write(&model, &run, &summary, figures, &staging).unwrap();
             black_box(staging.commit().unwrap());
+        })
+    });
+    // the whole process as a user starts it, report included
+    let folder = out.to_string_lossy().into_owned();
+    group.bench_function("mode2 whole process (dacr scenario mode2.ron)", |b| {
+        b.iter(|| {
+            let status = std::process::Command::new(env!("CARGO_BIN_EXE_dacr"))
+                .args(["scenario", "scenarios/mode2.ron", "--quiet", "--out", &folder])
+                .status()
+                .expect("dacr starts");
+            assert!(status.success(), "dacr scenario mode2.ron failed");
         })
     });
     group.finish();
     let _ = std::fs::remove_dir_all(&out);
 
     // link poses along the plan at every physics step, as the monitor sees them
-    let model = mode2();
+    let model = mode2_at_10_ms();
     let poses: Vec<(f64, Vec<rapier3d::math::Pose>)> = (0..=model.control_steps * model.substeps)
         .map(|i| {
             let t = i as f64 * model.physics_step;

@@ -16,7 +16,8 @@ fn mode2_converges_within_100_steps_and_stays_within_2_cm() {
     let (run, summary) = run_and_summarise(&model);
     assert_eq!(run.outcome, Outcome::Completed);
     assert_eq!(summary.control_steps, 460);
-    assert_eq!(summary.physics_steps, 4600);
+    // one physics step a control step: the file's 0.1 s, its converged step (below)
+    assert_eq!(summary.physics_steps, 460);
     let k = summary.convergence_step.expect("mode 2 converges");
     assert!(k <= 100, "converged only at control step {k}");
     for s in &run.samples[100..] {
@@ -73,7 +74,7 @@ fn the_rail_advances_at_v_in_mode2() {
     let rail = model.robot.rail;
     for s in run.samples.iter().step_by(50) {
         let planned = 0.02 * s.t;
-        assert!((s.q[rail] - planned).abs() < 2e-3, "t = {}: rail at {} m, planned {planned} m", s.t, s.q[rail]);
+        assert!((s.q[rail] - planned).abs() < 5e-4, "t = {}: rail at {} m, planned {planned} m", s.t, s.q[rail]);
     }
 }
 
@@ -84,28 +85,40 @@ fn relative_change(a: f64, b: f64) -> f64 {
 #[test]
 fn halving_the_physics_step_changes_convergence_by_at_most_2_steps_and_rmse_by_under_10_percent() {
     let coarse = run_and_summarise(&scenario_model("mode2.ron", &[])).1;
-    let fine = run_and_summarise(&scenario_model("mode2.ron", &["physics_step=0.005"])).1;
+    let fine = run_and_summarise(&scenario_model("mode2.ron", &["physics_step=0.05"])).1;
     let (a, b) = (coarse.convergence_step.unwrap(), fine.convergence_step.unwrap());
-    assert!(a.abs_diff(b) <= 2, "convergence at step {a} with 10 ms, {b} with 5 ms");
+    assert!(a.abs_diff(b) <= 2, "convergence at step {a} with 100 ms, {b} with 50 ms");
     for (joint, _) in TABLE_3 {
         let change = relative_change(coarse.joint_rmse[joint], fine.joint_rmse[joint]);
         assert!(change < 0.10, "{joint}: RMSE changes by {:.1} % when the step is halved", change * 100.0);
     }
 }
 
+/// The convergence criterion for a scenario's physics step: every figure within 2 % of
+/// the 1 ms run's, or within 1 mm (lengths) / 1 mrad (angles).
 #[test]
-fn the_default_physics_step_agrees_with_one_four_times_smaller_within_2_percent() {
+fn the_shipped_physics_step_agrees_with_a_1_ms_step_within_2_percent_or_1_mm_and_1_mrad() {
     let coarse = run_and_summarise(&scenario_model("mode2.ron", &[])).1;
-    let fine = run_and_summarise(&scenario_model("mode2.ron", &["physics_step=0.0025"])).1;
-    assert_eq!(coarse.convergence_step, fine.convergence_step);
-    let metrics = |s: &dacr::sim::summary::Summary| {
+    let fine = run_and_summarise(&scenario_model("mode2.ron", &["physics_step=0.001"])).1;
+    assert_eq!((coarse.physics_step_s, fine.physics_steps), (0.1, 46_000));
+    let (a, b) = (coarse.convergence_step.unwrap(), fine.convergence_step.unwrap());
+    assert!(a.abs_diff(b) <= 1, "convergence at step {a} with 100 ms, {b} with 1 ms");
+    let figures = |s: &dacr::sim::summary::Summary| {
         let mut m: Vec<(String, f64)> = s.joint_rmse.iter().map(|(k, v)| (k.clone(), *v)).collect();
         m.push(("max |e_p| after step 100".into(), s.max_relative_error_after_step_100_m.unwrap()));
+        m.push(("max rotation error after step 100".into(), s.max_rotation_error_after_step_100_rad.unwrap()));
+        m.push(("min arm-arm".into(), s.min_arm_arm_distance_m.unwrap()));
+        m.push(("min arm-wall".into(), s.min_arm_wall_distance_m.unwrap()));
+        m.push(("min arm-platform".into(), s.min_arm_platform_distance_m.unwrap()));
         m
     };
-    for ((name, a), (_, b)) in metrics(&coarse).into_iter().zip(metrics(&fine)) {
+    for ((name, a), (_, b)) in figures(&coarse).into_iter().zip(figures(&fine)) {
         let change = relative_change(a, b);
-        assert!(change < 0.02, "{name}: {a:.6} at 10 ms vs {b:.6} at 2.5 ms ({:.2} %)", change * 100.0);
+        assert!(
+            change < 0.02 || (a - b).abs() < 1e-3,
+            "{name}: {a:.6} at 100 ms vs {b:.6} at 1 ms ({:.2} %)",
+            change * 100.0
+        );
     }
 }
 

@@ -164,8 +164,7 @@ impl Cutting {
     pub fn finish(mut self, rock: &RockSetup, t: f64) -> CuttingReport {
         let swept = self.swept.take();
         self.frames.record(&self.face, t, swept);
-        let station = quality::station(&rock.model, &self.face, &rock.design);
-        let quality = quality::assess(&rock.model, &self.face, &rock.design, station);
+        let quality = quality::measure(&rock.model, &self.face, &rock.design);
         CuttingReport {
             face: self.face,
             samples: self.samples,

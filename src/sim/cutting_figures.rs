@@ -75,11 +75,11 @@ fn section_raster(rock: &RockModel, cutting: &CuttingReport, design: &DesignSect
     let face = &cutting.face;
     let grid = face.grid();
     let station = cutting.quality.station;
+    let rows = crate::sim::rock::quality::inside_rows(rock, design);
     let mut cells = Vec::with_capacity(grid.ny * grid.nz);
     for j in 0..grid.nz {
-        for i in 0..grid.ny {
-            let (y, z) = rock.cell_centre(i, j);
-            let inside = design.signed_distance(y, z) >= 0.0;
+        for (i, rows) in rows.iter().enumerate() {
+            let inside = rows.contains(&j);
             let open = face.surface_x(i, j) > station;
             cells.push(match (inside, open) {
                 (true, true) => 1,

@@ -208,8 +208,13 @@ impl Check<'_> {
         }
         let control_period = 1.0 / control_rate;
         let physics_step = finite("physics_step", s.physics_step)?;
-        if !(MIN_PHYSICS_STEP - 1e-15..=0.01 + 1e-12).contains(&physics_step) {
-            return Err(invalid("physics_step", format!("{physics_step} s; it must be in [{MIN_PHYSICS_STEP}, 0.01]")));
+        if !(MIN_PHYSICS_STEP - 1e-15..=control_period + 1e-12).contains(&physics_step) {
+            return Err(invalid(
+                "physics_step",
+                format!(
+                    "{physics_step} s; it must be in [{MIN_PHYSICS_STEP}, {control_period}] (at most the control period)"
+                ),
+            ));
         }
         let ratio = control_period / physics_step;
         let substeps = ratio.round() as usize;
@@ -775,11 +780,13 @@ mod tests {
     }
 
     #[test]
-    fn a_physics_step_that_does_not_divide_the_period_is_refused() {
+    fn a_physics_step_that_does_not_divide_the_period_or_exceeds_it_is_refused() {
         let message = build("(physics_step: 0.003)").unwrap_err().to_string();
         assert!(message.contains("physics_step") && message.contains("does not divide"), "{message}");
-        let message = build("(physics_step: 0.02)").unwrap_err().to_string();
-        assert!(message.contains("[0.0001, 0.01]"), "{message}");
+        let message = build("(physics_step: 0.2)").unwrap_err().to_string();
+        assert!(message.contains("[0.0001, 0.1]") && message.contains("at most the control period"), "{message}");
+        let one_step_a_period = build("(physics_step: 0.1)").unwrap();
+        assert_eq!(one_step_a_period.substeps, 1);
     }
 
     #[test]

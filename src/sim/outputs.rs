@@ -243,21 +243,27 @@ pub fn figures(model: &Model, run: &Run) -> Result<Vec<(String, String)>, PlotEr
     if let Some(cutting) = &run.cutting {
         figures.extend(crate::sim::cutting_figures::figures(model, cutting)?);
     }
+    figures.extend(crate::sim::loads::figure(model, run)?);
     Ok(figures)
 }
 
-/// Writes the run's files into `staging`.
-pub fn write(model: &Model, run: &Run, summary: &Summary, staging: &Staging) -> Result<(), ReportError> {
-    staging.write("timeseries.csv", timeseries_csv(model, run).as_bytes())?;
-    staging.write("events.csv", events_csv(model, run).as_bytes())?;
-    for (name, svg) in figures(model, run)? {
-        staging.write(&name, svg.as_bytes())?;
-    }
-    if let Some((name, svg)) = crate::sim::loads::figure(model, run)? {
-        staging.write(&name, svg.as_bytes())?;
+/// Writes the run's files into `staging`, the figures drawn beside the tables on a
+/// second thread, and gives the figures back (for the report).
+pub fn write(
+    model: &Model,
+    run: &Run,
+    summary: &Summary,
+    staging: &Staging,
+) -> Result<Vec<(String, String)>, ReportError> {
+    let (drawn, tables) = rayon::join(|| figures(model, run), || (timeseries_csv(model, run), events_csv(model, run)));
+    staging.write("timeseries.csv", tables.0.as_bytes())?;
+    staging.write("events.csv", tables.1.as_bytes())?;
+    let drawn = drawn?;
+    for (name, svg) in &drawn {
+        staging.write(name, svg.as_bytes())?;
     }
     let mut json = serde_json::to_string_pretty(summary)?;
     json.push('\n');
     staging.write("summary.json", json.as_bytes())?;
-    Ok(())
+    Ok(drawn)
 }

@@ -24,6 +24,7 @@ use serde::Serialize;
 
 use crate::io::html::{self, Cell};
 use crate::io::output::{OutputError, Staging};
+use crate::io::plot::PlotError;
 use crate::robot::kinematics::{head_poses, link_poses};
 use crate::robot::{Arm, Geometry, Pose};
 use crate::scenario::SectionShape;
@@ -667,6 +668,17 @@ fn paper_rows(summary: &serde_json::Value, order: &[String]) -> Vec<Vec<Cell>> {
 /// The page of a run: outcome, checks, the 3-D replay, the paper's figures beside the
 /// run's, the episodes and the SVG figures.
 pub fn html(model: &Model, run: &Run, summary: &Summary) -> String {
+    html_with(model, run, summary, crate::sim::outputs::figures(model, run))
+}
+
+/// The report page with the run's figures as drawn already (`outputs::figures`), or the
+/// reason they could not be.
+pub fn html_with(
+    model: &Model,
+    run: &Run,
+    summary: &Summary,
+    figures: Result<Vec<(String, String)>, PlotError>,
+) -> String {
     let json = serde_json::to_value(summary).unwrap_or(serde_json::Value::Null);
     let verdicts = checks(&json);
     let failing: Vec<&str> = verdicts.iter().filter(|v| v.pass == Some(false)).map(|v| v.name).collect();
@@ -761,7 +773,7 @@ pub fn html(model: &Model, run: &Run, summary: &Summary) -> String {
 
     // the figures
     body.push_str("<h2>Figures</h2>\n");
-    match crate::sim::outputs::figures(model, run) {
+    match figures {
         Ok(figures) => {
             for (name, svg) in &figures {
                 body.push_str(&html::figure(name, svg));
@@ -792,9 +804,15 @@ pub fn expected_size(model: &Model) -> usize {
     REPLAY_JS.len() + steps * (model.robot.links.len() * 70 + 200) + 700_000
 }
 
-/// Writes `report.html` into `staging`.
-pub fn write(model: &Model, run: &Run, summary: &Summary, staging: &Staging) -> Result<(), OutputError> {
-    staging.write(FILE_NAME, html(model, run, summary).as_bytes())
+/// Writes `report.html` into `staging`, with the figures `outputs::write` drew.
+pub fn write(
+    model: &Model,
+    run: &Run,
+    summary: &Summary,
+    figures: Vec<(String, String)>,
+    staging: &Staging,
+) -> Result<(), OutputError> {
+    staging.write(FILE_NAME, html_with(model, run, summary, Ok(figures)).as_bytes())
 }
 
 #[cfg(test)]

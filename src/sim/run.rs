@@ -145,7 +145,10 @@ impl State {
             plant.apply(&control.command);
             for i in 1..=model.substeps {
                 let now = t + i as f64 * dt;
-                let rail = model.reference.rail_start + model.reference.rail_speed * now;
+                // the feed's position at the step's start and its speed: on its feed the
+                // servo's velocity is then V, and the step ends at the feed's position at
+                // `now` (aimed at `now`, the position term would add a step's feed, V dt)
+                let rail = model.reference.rail_start + model.reference.rail_speed * (now - dt);
                 plant.drive_rail(rail, model.reference.rail_speed);
                 // the picks' loads on the heads for this step, from the face as cut so far
                 if let (Some(loads), Some(cutting), Some(rock)) = (self.loads.as_mut(), &self.cutting, &model.rock) {

@@ -215,8 +215,8 @@ impl CuttingSummary {
         let removed = c.face.removed_volume();
         let hours = run.samples.len() as f64 * model.control_period / 3600.0;
         let per_hour = |v: f64| if hours > 0.0 { v / hours } else { 0.0 };
-        let advance = crate::sim::rock::quality::median_removal(&rock.model, &c.face, &rock.design);
         let q = &c.quality;
+        let advance = q.advance;
         let grid = rock.model.grid();
         Some(CuttingSummary {
             face_x_m: grid.x0,

@@ -302,6 +302,15 @@ impl Face {
         self.removed[j * self.stride + i]
     }
 
+    /// The removal of row j's cells (i = 0..ny), m.
+    ///
+    /// # Panics
+    /// If j is outside the grid.
+    pub fn removed_row(&self, j: usize) -> &[f64] {
+        assert!(j < self.grid.nz, "row {j} is outside the grid's {} rows", self.grid.nz);
+        &self.removed[j * self.stride..j * self.stride + self.grid.ny]
+    }
+
     /// x in W of the rock surface on cell (i, j)'s centre line, m.
     ///
     /// # Panics
@@ -320,6 +329,12 @@ impl Face {
         }
         let (least, greatest) = self.pyramid.range(&self.removed, self.stride, rect);
         Some((self.grid.x0 + least, self.grid.x0 + greatest))
+    }
+
+    /// The least and greatest removal over the whole face, m, from the pyramid's top.
+    pub fn removal_range(&self) -> (f64, f64) {
+        let all = CellRect { i0: 0, i1: self.grid.ny, j0: 0, j1: self.grid.nz };
+        self.pyramid.range(&self.removed, self.stride, all)
     }
 
     /// Every block of the pyramid's level `level` (level 0: 8 × 8 cells, level 1: 64 ×

@@ -9,7 +9,7 @@
 //!
 //! In a run: `RockSpec::validate` when the scenario is read; `RockModel::build` once,
 //! shared by every run; a `Face::new` per run; `Face::cut` for each drum at every physics
-//! step; `quality::assess` at `quality::station` when the run ends. From the rest of the
+//! step; `quality::measure` (`assess` at `station`, and the advance) when the run ends. From the rest of the
 //! crate the module uses only `crate::io::random` and `crate::robot::Pose`.
 
 pub mod material;

@@ -7,9 +7,11 @@
 //! Over/Under Break). Their depths are measured at the cell centres, plus half a cell
 //! for the cell's own extent.
 
+use std::ops::Range;
+
 use serde::Serialize;
 
-use super::face::{CellRect, Face, RockModel};
+use super::face::{Face, RockModel};
 
 /// The design section of the laneway, constant along x: walls at center_y ± width/2 from
 /// the floor up to the springing line floor + wall_height, and over them a roof, flat, or
@@ -181,6 +183,9 @@ pub struct Quality {
     pub cut_area: f64,
     /// Area of the design section, m² (exact).
     pub design_area: f64,
+    /// How far the face advanced: the median removal over the design section's cells, m
+    /// (`median_removal`).
+    pub advance: f64,
 }
 
 /// The station for forming quality: the model's (`RockSpec.station`) if it fixes one,
@@ -188,15 +193,20 @@ pub struct Quality {
 /// design section's cut cells reach (mid-way into the shallowest passes, so the section
 /// there is what every pass cut); the initial face where nothing inside was cut.
 pub fn station(model: &RockModel, face: &Face, section: &DesignSection) -> f64 {
+    station_of(model, &inside_removals(face, &inside_rows(model, section)))
+}
+
+/// `station` from the removals of the design section's cells.
+fn station_of(model: &RockModel, inside: &[f64]) -> f64 {
     if let Some(x) = model.station() {
         return x;
     }
-    let mut cut: Vec<f64> = inside_removals(model, face, section).into_iter().filter(|&r| r > 0.0).collect();
+    let mut cut: Vec<f64> = inside.iter().copied().filter(|&r| r > 0.0).collect();
     if cut.is_empty() {
         return model.grid().x0;
     }
-    cut.sort_unstable_by(f64::total_cmp);
-    let shallow = cut[(cut.len() - 1) * STATION_PERCENTILE / 100];
+    let k = (cut.len() - 1) * STATION_PERCENTILE / 100;
+    let (_, &mut shallow, _) = cut.select_nth_unstable_by(k, f64::total_cmp);
     model.grid().x0 + 0.5 * shallow
 }
 
@@ -204,31 +214,93 @@ pub fn station(model: &RockModel, face: &Face, section: &DesignSection) -> f64 {
 /// shallowest passes, with the odd stray cell ignored.
 pub const STATION_PERCENTILE: usize = 5;
 
-/// The removal of every cell of the design section, m.
-fn inside_removals(model: &RockModel, face: &Face, section: &DesignSection) -> Vec<f64> {
-    all_cells(face)
-        .filter(|&(i, j, _)| {
-            let (y, z) = model.cell_centre(i, j);
-            section.contains(y, z)
+/// The removal of every cell of the design section (`inside_rows`), m, row by row.
+fn inside_removals(face: &Face, rows: &[Range<usize>]) -> Vec<f64> {
+    let mut removals = Vec::with_capacity(rows.iter().map(|r| r.len()).sum());
+    for j in 0..face.grid().nz {
+        let row = face.removed_row(j);
+        removals.extend(rows.iter().zip(row).filter(|(rows, _)| rows.contains(&j)).map(|(_, &r)| r));
+    }
+    removals
+}
+
+/// The removal every cell of the face shares, m, if they all share one (a face the drums
+/// never reached, or one cut flat), read from the pyramid without scanning a cell.
+fn uniform_removal(face: &Face) -> Option<f64> {
+    let (least, greatest) = face.removal_range();
+    (least == greatest).then_some(least)
+}
+
+/// The rows j of each column i of the grid (fixed y) whose cell centres the design
+/// section contains: one run a column, since for a fixed y `contains` holds from the floor
+/// up to the roof or the arch and nowhere else (z grows with j, and every test it makes
+/// of z is monotone), found by bisection on `contains` itself.
+pub fn inside_rows(model: &RockModel, section: &DesignSection) -> Vec<Range<usize>> {
+    let grid = model.grid();
+    let first = |mut lo: usize, mut hi: usize, holds: &dyn Fn(usize) -> bool| {
+        while lo < hi {
+            let mid = lo + (hi - lo) / 2;
+            if holds(mid) { hi = mid } else { lo = mid + 1 }
+        }
+        lo
+    };
+    (0..grid.ny)
+        .map(|i| {
+            let z = |j: usize| model.cell_centre(i, j).1;
+            let y = model.cell_centre(i, 0).0;
+            let j0 = first(0, grid.nz, &|j| z(j) >= section.floor);
+            let j1 = first(j0, grid.nz, &|j| !section.contains(y, z(j)));
+            j0..j1
         })
-        .map(|(i, j, _)| face.removed(i, j))
         .collect()
 }
 
 /// The median removal over the design section's cells, m (0 where no cell is inside):
 /// how far the face advanced.
 pub fn median_removal(model: &RockModel, face: &Face, section: &DesignSection) -> f64 {
-    let mut inside = inside_removals(model, face, section);
+    median_of(inside_removals(face, &inside_rows(model, section)))
+}
+
+fn median_of(mut inside: Vec<f64>) -> f64 {
     let n = inside.len();
     if n == 0 {
         return 0.0;
     }
-    inside.sort_unstable_by(f64::total_cmp);
-    if n % 2 == 1 { inside[n / 2] } else { 0.5 * (inside[n / 2 - 1] + inside[n / 2]) }
+    let (below, &mut middle, _) = inside.select_nth_unstable_by(n / 2, f64::total_cmp);
+    if n % 2 == 1 { middle } else { 0.5 * (below.iter().copied().fold(f64::NEG_INFINITY, f64::max) + middle) }
+}
+
+/// The forming quality of `face` at its `station`, and the advance: the design section's
+/// cells found once for both.
+pub fn measure(model: &RockModel, face: &Face, section: &DesignSection) -> Quality {
+    let rows = inside_rows(model, section);
+    let any_inside = rows.iter().any(|r| !r.is_empty());
+    let (station, advance) = match uniform_removal(face) {
+        // every inside cell at the one removal r: the 5th percentile and the median are r
+        Some(r) if any_inside => (station_of(model, &[r]), r),
+        _ => {
+            let inside = inside_removals(face, &rows);
+            (station_of(model, &inside), median_of(inside))
+        }
+    };
+    Quality { advance, ..assess_rows(model, face, section, station, &rows) }
 }
 
 /// The forming quality of `face` at the station x = `station` (m, in W).
 pub fn assess(model: &RockModel, face: &Face, section: &DesignSection, station: f64) -> Quality {
+    let rows = inside_rows(model, section);
+    let advance = median_of(inside_removals(face, &rows));
+    Quality { advance, ..assess_rows(model, face, section, station, &rows) }
+}
+
+/// `assess` over the design section's cells `rows` (`inside_rows`), its advance left 0.
+fn assess_rows(
+    model: &RockModel,
+    face: &Face,
+    section: &DesignSection,
+    station: f64,
+    rows: &[Range<usize>],
+) -> Quality {
     let grid = model.grid();
     let (area, half) = (grid.cell * grid.cell, grid.cell / 2.0);
     let mut quality = Quality {
@@ -239,91 +311,88 @@ pub fn assess(model: &RockModel, face: &Face, section: &DesignSection, station: 
         scallop: 0.0,
         cut_area: 0.0,
         design_area: section.area(),
+        advance: 0.0,
     };
     let (mut least, mut greatest) = (f64::INFINITY, f64::NEG_INFINITY);
-    for (i, j, surface) in all_cells(face) {
-        let (y, z) = model.cell_centre(i, j);
-        let d = section.signed_distance(y, z);
-        let (inside, open) = (d >= 0.0, surface > station);
-        if open {
-            quality.cut_area += area;
-        }
-        let record = |b: &mut Break, thickness: f64| {
-            b.area += area;
-            if b.at.is_none() || thickness > b.largest {
-                (b.largest, b.at) = (thickness, Some((y, z)));
+    for j in 0..grid.nz {
+        for ((i, inside_rows), &raw) in rows.iter().enumerate().zip(face.removed_row(j)) {
+            let surface = grid.x0 + raw;
+            let (inside, open) = (inside_rows.contains(&j), surface > station);
+            if open {
+                quality.cut_area += area;
             }
-        };
-        match (inside, open) {
-            (true, false) => record(&mut quality.underbreak, d + half),
-            (false, true) => record(&mut quality.overbreak, -d + half),
-            _ => {}
-        }
-        let removed = surface - grid.x0;
-        if inside && removed > 0.0 {
-            least = least.min(removed);
-            greatest = greatest.max(removed);
+            // the distance to the outline only for the cells it measures
+            let record = |b: &mut Break, thickness: &dyn Fn(f64) -> f64| {
+                let (y, z) = model.cell_centre(i, j);
+                let thickness = thickness(section.signed_distance(y, z));
+                b.area += area;
+                if b.at.is_none() || thickness > b.largest {
+                    (b.largest, b.at) = (thickness, Some((y, z)));
+                }
+            };
+            match (inside, open) {
+                (true, false) => record(&mut quality.underbreak, &|d| d + half),
+                (false, true) => record(&mut quality.overbreak, &|d| -d + half),
+                _ => {}
+            }
+            let removed = surface - grid.x0;
+            if inside && removed > 0.0 {
+                least = least.min(removed);
+                greatest = greatest.max(removed);
+            }
         }
     }
     if least <= greatest {
         quality.relief = greatest - least;
     }
-    quality.scallop = scallop(model, face, section);
+    quality.scallop = scallop(face, rows);
     quality
 }
 
-/// The deepest valley in the removal along any column (fixed y) of the design section.
-fn scallop(model: &RockModel, face: &Face, section: &DesignSection) -> f64 {
-    let grid = model.grid();
-    let mut deepest = 0.0f64;
-    let mut column: Vec<f64> = Vec::with_capacity(grid.nz);
-    let (mut above, mut below) = (Vec::with_capacity(grid.nz), Vec::with_capacity(grid.nz));
-    for i in 0..grid.ny {
-        // the runs of inside cells along the column, each on its own
-        let mut j = 0;
-        while j < grid.nz {
-            column.clear();
-            while j < grid.nz && {
-                let (y, z) = model.cell_centre(i, j);
-                section.contains(y, z)
-            } {
-                column.push(face.removed(i, j));
-                j += 1;
-            }
-            j += 1;
-            if column.len() < 3 {
-                continue;
-            }
-            above.clear();
-            below.clear();
-            let mut m = 0.0f64;
-            for &r in &column {
-                m = m.max(r);
-                below.push(m);
-            }
-            m = 0.0;
-            for &r in column.iter().rev() {
-                m = m.max(r);
-                above.push(m);
-            }
-            above.reverse();
-            for k in 0..column.len() {
-                deepest = deepest.max(below[k].min(above[k]) - column[k]);
+/// The deepest valley in the removal along any column (fixed y) of the design section
+/// (`inside_rows`). Along a column whose greatest removal m first occurs at row p, a cell
+/// below p lies in a valley up to the greatest removal at or below it, a cell above p up
+/// to the greatest at or above it (the other side reaches m); so three passes row by row
+/// (m and p, then upwards to p, then downwards to p) hold only a row of running values.
+fn scallop(face: &Face, rows: &[Range<usize>]) -> f64 {
+    if uniform_removal(face).is_some() {
+        return 0.0;
+    }
+    let ny = rows.len();
+    let (mut peak, mut at) = (vec![f64::NEG_INFINITY; ny], vec![usize::MAX; ny]);
+    for j in 0..face.grid().nz {
+        for (i, &r) in face.removed_row(j).iter().enumerate() {
+            if rows[i].contains(&j) && (at[i] == usize::MAX || r > peak[i]) {
+                (peak[i], at[i]) = (r, j);
             }
         }
     }
+    let mut deepest = 0.0f64;
+    let mut running = vec![0.0f64; ny];
+    let columns = || (0..ny).filter(|&i| rows[i].len() >= 3);
+    for j in 0..face.grid().nz {
+        let row = face.removed_row(j);
+        for i in columns().filter(|&i| rows[i].contains(&j) && j <= at[i]) {
+            running[i] = running[i].max(row[i]);
+            deepest = deepest.max(running[i] - row[i]);
+        }
+    }
+    running.fill(0.0);
+    for j in (0..face.grid().nz).rev() {
+        let row = face.removed_row(j);
+        for i in columns().filter(|&i| rows[i].contains(&j) && j > at[i]) {
+            running[i] = running[i].max(row[i]);
+            deepest = deepest.max(running[i] - row[i]);
+        }
+    }
     deepest
-}
-
-fn all_cells(face: &Face) -> impl Iterator<Item = (usize, usize, f64)> + '_ {
-    let grid = face.grid();
-    face.cells(CellRect { i0: 0, i1: grid.ny, j0: 0, j1: grid.nz })
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::scenario::rock::RockSpec;
+    use crate::sim::rock::face::CellRect;
 
     #[test]
     fn the_arch_passes_through_the_wall_tops_and_the_crown() {
@@ -454,5 +523,99 @@ mod tests {
         face.set_removed(grid.cells_overlapping((-0.99, 0.99), (0.41, 0.59)).unwrap(), 0.45);
         let q = assess(&model, &face, &section, 5.05);
         assert!((q.scallop - 0.15).abs() < 1e-12, "{q:?}");
+    }
+
+    /// An arch 5 m wide rising 1.5 m over 3 m walls, on a grid of 0.1 m cells that reaches
+    /// beyond it on every side.
+    fn arched() -> (DesignSection, RockModel) {
+        let section = DesignSection { center_y: 0.3, width: 5.0, floor: -1.0, wall_height: 3.0, arch_rise: 1.5 };
+        let (y, z) = section.bounds();
+        let model = RockModel::build(&RockSpec { cell: 0.1, margin: 0.5, ..RockSpec::default() }, 5.0, y, z).unwrap();
+        (section, model)
+    }
+
+    #[test]
+    fn each_columns_inside_rows_are_the_cells_whose_centres_the_section_contains() {
+        let (arch, model) = arched();
+        let rectangle = DesignSection { arch_rise: 0.0, ..arch };
+        for section in [arch, rectangle] {
+            let grid = *model.grid();
+            let rows = inside_rows(&model, &section);
+            assert_eq!(rows.len(), grid.ny);
+            let mut inside = 0;
+            for (i, rows) in rows.iter().enumerate() {
+                for j in 0..grid.nz {
+                    let (y, z) = grid.cell_centre(i, j);
+                    assert_eq!(rows.contains(&j), section.contains(y, z), "{section:?}: cell ({i}, {j})");
+                    inside += usize::from(section.contains(y, z));
+                }
+            }
+            // the cells inside cover the section's area to within its outline's band of cells
+            let area = inside as f64 * 0.01;
+            assert!((area - section.area()).abs() < 0.1 * 2.0 * (section.width + section.wall_height + 2.0), "{area}");
+        }
+    }
+
+    /// A face with a removal that changes from cell to cell, no two columns alike.
+    fn rough_face(model: &RockModel) -> Face {
+        let grid = *model.grid();
+        let mut face = Face::new(model);
+        for j in 0..grid.nz {
+            for i in 0..grid.ny {
+                let r = ((i * 7919 + j * 104_729 + i * j * 31) % 97) as f64 / 100.0;
+                face.set_removed(CellRect { i0: i, i1: i + 1, j0: j, j1: j + 1 }, r);
+            }
+        }
+        face
+    }
+
+    #[test]
+    fn the_scallop_is_the_deepest_valley_along_any_column_of_the_section() {
+        let (section, model) = arched();
+        let face = rough_face(&model);
+        let grid = *model.grid();
+        // by the definition: along each column's inside cells, the lower of the greatest
+        // removals at or below and at or above a cell, less its own
+        let mut expected = 0.0f64;
+        for i in 0..grid.ny {
+            let column: Vec<f64> = (0..grid.nz)
+                .filter(|&j| {
+                    let (y, z) = grid.cell_centre(i, j);
+                    section.contains(y, z)
+                })
+                .map(|j| face.removed(i, j))
+                .collect();
+            if column.len() < 3 {
+                continue;
+            }
+            for k in 0..column.len() {
+                let below = column[..=k].iter().copied().fold(0.0, f64::max);
+                let above = column[k..].iter().copied().fold(0.0, f64::max);
+                expected = expected.max(below.min(above) - column[k]);
+            }
+        }
+        assert!(expected > 0.5, "the pattern has deep valleys: {expected}");
+        let q = measure(&model, &face, &section);
+        assert_eq!(q.scallop, expected);
+        // measure's station and advance are those of station and median_removal
+        assert_eq!(q.station, station(&model, &face, &section));
+        assert_eq!(q.advance, median_removal(&model, &face, &section));
+        assert_eq!(q, Quality { advance: q.advance, ..assess(&model, &face, &section, q.station) });
+    }
+
+    #[test]
+    fn a_face_cut_flat_has_no_scallop_and_advances_by_its_cut() {
+        let (section, model) = arched();
+        let grid = *model.grid();
+        let mut face = Face::new(&model);
+        face.set_removed(CellRect { i0: 0, i1: grid.ny, j0: 0, j1: grid.nz }, 0.3);
+        let q = measure(&model, &face, &section);
+        assert_eq!((q.scallop, q.advance), (0.0, 0.3));
+        assert!((q.station - 5.15).abs() < 1e-12, "half the cut beyond the face: {}", q.station);
+        assert!(q.underbreak.area == 0.0 && (q.cut_area - grid.ny as f64 * grid.nz as f64 * 0.01).abs() < 1e-9);
+        // the same as the general path finds, a cell apart from flat
+        face.set_removed(CellRect { i0: 0, i1: 1, j0: 0, j1: 1 }, 0.31);
+        let rough = measure(&model, &face, &section);
+        assert_eq!((rough.advance, rough.station), (0.3, q.station));
     }
 }

@@ -42,8 +42,7 @@ fn scenario(c: &mut Criterion) {
             let staging = Staging::prepare(&out, dacr::sim::outputs::expected_size(&model)).unwrap();
             let run = dacr::sim::run(&model, &mut |_| {});
             let summary = Summary::of(&model, &run);
-            let figures = dacr::sim::outputs::write(&model, &run, &summary, &staging).unwrap();
-            dacr::sim::report::write(&model, &run, &summary, figures, &staging).unwrap();
+            dacr::sim::outputs::write(&model, &run, &summary, &staging, true).unwrap();
             black_box(staging.commit().unwrap());
         })
     });

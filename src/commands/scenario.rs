@@ -160,16 +160,7 @@ pub fn run(args: &ScenarioArgs) -> Result<ExitCode> {
     // outputs, swapped in whole
     let write_start = Instant::now();
     let summary = Summary::of(&model, &run).with_overrides(&args.set);
-    let figures = match dacr::sim::outputs::write(&model, &run, &summary, &staging) {
-        Ok(figures) => figures,
-        Err(e) => {
-            staging.abandon();
-            return Err(e.into());
-        }
-    };
-    if !args.no_report
-        && let Err(e) = dacr::sim::report::write(&model, &run, &summary, figures, &staging)
-    {
+    if let Err(e) = dacr::sim::outputs::write(&model, &run, &summary, &staging, !args.no_report) {
         staging.abandon();
         return Err(e.into());
     }

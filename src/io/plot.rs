@@ -217,10 +217,35 @@ fn bounds(panel: &Panel, aspect: f64) -> ((f64, f64), (f64, f64)) {
     (xs, ys)
 }
 
+/// The first of `first..end` where `holds` fails, `end` if it never does; `holds` must
+/// hold on a prefix of the range and fail after it.
+fn first_failing(first: usize, end: usize, holds: impl Fn(usize) -> bool) -> usize {
+    let (mut lo, mut hi) = (first, end);
+    while lo < hi {
+        let mid = lo + (hi - lo) / 2;
+        if holds(mid) { lo = mid + 1 } else { hi = mid }
+    }
+    lo
+}
+
 /// The corner of the plotting area with the least drawn in it (upper right on a tie),
-/// where the legend then hides the least: the points, raster cells, outline corners and
-/// points along the levels in a third of each range from each corner, counted.
-fn legend_corner(panel: &Panel, (x0, x1): (f64, f64), (y0, y1): (f64, f64)) -> SeriesLabelPosition {
+/// where the legend then hides the least.
+fn legend_corner(panel: &Panel, xs: (f64, f64), ys: (f64, f64)) -> SeriesLabelPosition {
+    let counts = corner_counts(panel, xs, ys);
+    let corners = [
+        SeriesLabelPosition::UpperRight,
+        SeriesLabelPosition::UpperLeft,
+        SeriesLabelPosition::LowerRight,
+        SeriesLabelPosition::LowerLeft,
+    ];
+    let emptiest = (0..4).min_by_key(|&k| counts[k]).unwrap_or(0);
+    corners.into_iter().nth(emptiest).unwrap_or(SeriesLabelPosition::UpperRight)
+}
+
+/// What is drawn in a third of each range from each corner (upper right, upper left,
+/// lower right, lower left): the points, raster cells, outline corners and points along
+/// the levels, counted.
+fn corner_counts(panel: &Panel, (x0, x1): (f64, f64), (y0, y1): (f64, f64)) -> [usize; 4] {
     let log = |y: f64| if panel.log_y { y.max(f64::MIN_POSITIVE).ln() } else { y };
     let (ly0, ly1) = (log(y0), log(y1));
     let mut counts = [0usize; 4];
@@ -248,20 +273,23 @@ fn legend_corner(panel: &Panel, (x0, x1): (f64, f64), (y0, y1): (f64, f64)) -> S
         }
     }
     if let Some(r) = &panel.raster {
+        // a run's cells share their row, and u grows with the column: the cells in each
+        // third are counted at the run's two boundaries, found by bisection on the same u
+        let u = |col: usize| (r.x0 + (col as f64 + 0.5) * r.cell - x0) / (x1 - x0);
         for (row, first, end, _) in r.runs() {
-            for col in first..end {
-                count(r.x0 + (col as f64 + 0.5) * r.cell, r.y0 + (row as f64 + 0.5) * r.cell);
+            let v = (log(r.y0 + (row as f64 + 0.5) * r.cell) - ly0) / (ly1 - ly0);
+            let (upper, lower) = (v > 2.0 / 3.0, v < 1.0 / 3.0);
+            let left = first_failing(first, end, |c| u(c) < 1.0 / 3.0) - first;
+            let right = end
+                - first_failing(first, end, |c| u(c).partial_cmp(&(2.0 / 3.0)) != Some(std::cmp::Ordering::Greater));
+            for (k, (inside, n)) in
+                [(upper, right), (upper, left), (lower, right), (lower, left)].into_iter().enumerate()
+            {
+                counts[k] += if inside { n } else { 0 };
             }
         }
     }
-    let corners = [
-        SeriesLabelPosition::UpperRight,
-        SeriesLabelPosition::UpperLeft,
-        SeriesLabelPosition::LowerRight,
-        SeriesLabelPosition::LowerLeft,
-    ];
-    let emptiest = (0..4).min_by_key(|&k| counts[k]).unwrap_or(0);
-    corners.into_iter().nth(emptiest).unwrap_or(SeriesLabelPosition::UpperRight)
+    counts
 }
 
 /// Margin, label areas and caption of a panel, pixels (see `draw_panel`).
@@ -572,6 +600,36 @@ mod tests {
         for text in ["Figure", "error", "step", "|e|", "limit"] {
             assert!(svg.contains(text), "missing `{text}`");
         }
+    }
+
+    #[test]
+    fn raster_cells_are_counted_in_the_corner_thirds_their_centres_fall_in() {
+        // 7 x 5 cells of 0.3 over x from -0.1, y from 0.2, a gap in each row and the middle
+        // row empty, on a range wider than the raster so that the thirds cut through runs
+        let (nx, ny) = (7, 5);
+        let cells: Vec<u8> = (0..nx * ny).map(|k| [1, 1, 2, 0, 2, 2, 1][k % nx] * (k / nx != 2) as u8).collect();
+        let raster = Raster { x0: -0.1, y0: 0.2, cell: 0.3, nx, ny, cells: cells.clone(), classes: Vec::new() };
+        let panel = Panel { raster: Some(raster), ..Panel::default() };
+        let (xs, ys) = ((-0.4, 2.3), (0.0, 1.9));
+        // each cell by itself: its centre's place in the ranges
+        let mut expected = [0usize; 4];
+        for row in 0..ny {
+            for col in 0..nx {
+                if cells[row * nx + col] == 0 {
+                    continue;
+                }
+                let (x, y) = (-0.1 + (col as f64 + 0.5) * 0.3, 0.2 + (row as f64 + 0.5) * 0.3);
+                let (u, v) = ((x - xs.0) / (xs.1 - xs.0), (y - ys.0) / (ys.1 - ys.0));
+                let (right, left, upper, lower) = (u > 2.0 / 3.0, u < 1.0 / 3.0, v > 2.0 / 3.0, v < 1.0 / 3.0);
+                for (k, inside) in
+                    [upper && right, upper && left, lower && right, lower && left].into_iter().enumerate()
+                {
+                    expected[k] += inside as usize;
+                }
+            }
+        }
+        assert!(expected.iter().all(|&n| n > 0), "every corner has cells: {expected:?}");
+        assert_eq!(corner_counts(&panel, xs, ys), expected);
     }
 
     #[test]

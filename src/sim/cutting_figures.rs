@@ -6,8 +6,9 @@
 
 use crate::io::plot::{Panel, PlotError, Raster, Series, panels_svg};
 use crate::sim::cutting::CuttingReport;
-use crate::sim::model::Model;
+use crate::sim::model::{Model, RockSetup};
 use crate::sim::rock::{CellRect, DesignSection, Face, RockModel};
+use rayon::prelude::*;
 
 /// The depth map's display cell, m (whole face cells are averaged into it).
 pub const DEPTH_CELL: f64 = 0.1;
@@ -97,14 +98,17 @@ fn section_raster(rock: &RockModel, cutting: &CuttingReport, design: &DesignSect
     Raster { x0: grid.y0, y0: grid.z0, cell: grid.cell, nx: grid.ny, ny: grid.nz, cells, classes }
 }
 
-/// The rock's three figures, named as they are written; none without a rock.
+/// The rock's three figures, named as they are written, drawn side by side; none
+/// without a rock.
 pub fn figures(model: &Model, cutting: &CuttingReport) -> Result<Vec<(String, String)>, PlotError> {
     let Some(rock) = &model.rock else { return Ok(Vec::new()) };
-    let design = &rock.design;
-    let outline = design_outline(design);
-    let quality = &cutting.quality;
-    let mut figures = Vec::new();
+    let drawers: [&(dyn Fn() -> Result<(String, String), PlotError> + Sync); 3] =
+        [&|| depth_figure(rock, cutting), &|| section_figure(rock, cutting), &|| volume_figure(model, cutting)];
+    drawers.par_iter().map(|draw| draw()).collect()
+}
 
+/// The face's depth map over the design outline.
+fn depth_figure(rock: &RockSetup, cutting: &CuttingReport) -> Result<(String, String), PlotError> {
     let raster = depth_raster(&cutting.face);
     let depth = Panel {
         title: format!(
@@ -115,12 +119,17 @@ pub fn figures(model: &Model, cutting: &CuttingReport) -> Result<Vec<(String, St
         x_label: "y (m), seen from ahead of the face".into(),
         y_label: "z (m)".into(),
         equal_axes: true,
-        outlines: vec![("design section".into(), outline.clone())],
+        outlines: vec![("design section".into(), design_outline(&rock.design))],
         raster: Some(raster),
         ..Panel::default()
     };
-    figures.push(("fig_face_depth.svg".into(), panels_svg("The face as the drums left it", &[depth], 1)?));
+    Ok(("fig_face_depth.svg".into(), panels_svg("The face as the drums left it", &[depth], 1)?))
+}
 
+/// The section cut at the station, over the design outline.
+fn section_figure(rock: &RockSetup, cutting: &CuttingReport) -> Result<(String, String), PlotError> {
+    let design = &rock.design;
+    let quality = &cutting.quality;
     let section = Panel {
         title: format!(
             "x = {:.3} m: under {:.3} m² (≤ {:.3} m), over {:.3} m² (≤ {:.3} m)",
@@ -133,13 +142,15 @@ pub fn figures(model: &Model, cutting: &CuttingReport) -> Result<Vec<(String, St
         x_label: "y (m), seen from ahead of the face".into(),
         y_label: "z (m)".into(),
         equal_axes: true,
-        outlines: vec![("design section".into(), outline)],
+        outlines: vec![("design section".into(), design_outline(design))],
         raster: Some(section_raster(&rock.model, cutting, design)),
         ..Panel::default()
     };
-    figures
-        .push(("fig_cut_section.svg".into(), panels_svg("The section cut, over the design section", &[section], 1)?));
+    Ok(("fig_cut_section.svg".into(), panels_svg("The section cut, over the design section", &[section], 1)?))
+}
 
+/// The volume removed over time, by both heads and by each.
+fn volume_figure(model: &Model, cutting: &CuttingReport) -> Result<(String, String), PlotError> {
     let period = model.control_period;
     let cumulative = |head: Option<usize>| -> Vec<(f64, f64)> {
         let mut total = 0.0;
@@ -164,8 +175,7 @@ pub fn figures(model: &Model, cutting: &CuttingReport) -> Result<Vec<(String, St
         ],
         ..Panel::default()
     };
-    figures.push(("fig_removed_volume.svg".into(), panels_svg("Rock removed over time", &[volume], 1)?));
-    Ok(figures)
+    Ok(("fig_removed_volume.svg".into(), panels_svg("Rock removed over time", &[volume], 1)?))
 }
 
 #[cfg(test)]

@@ -4,6 +4,8 @@
 
 use std::fmt::Write as _;
 
+use rayon::prelude::*;
+
 use crate::io::output::{ReportError, Staging};
 use crate::io::plot::{Panel, PlotError, Series, panels_svg, paths_3d_svg};
 use crate::sim::Run;
@@ -95,83 +97,120 @@ pub fn events_csv(model: &Model, run: &Run) -> String {
     out
 }
 
-/// The paper's Figures 12–16 for this run: (file name, SVG).
+/// Figures drawn by one drawer: (file name, SVG) each.
+type Drawn = Result<Vec<(String, String)>, PlotError>;
+
+/// A function that draws some of a run's figures.
+type Drawer = dyn Fn(&Model, &Run) -> Drawn + Sync;
+
+/// The paper's Figures 12–16 for this run, the clearances, the rock's and the loads'
+/// figures: (file name, SVG), in that order, each drawn on whichever core is free.
 pub fn figures(model: &Model, run: &Run) -> Result<Vec<(String, String)>, PlotError> {
-    let robot = &model.robot;
-    let samples = &run.samples;
-    let steps = |f: &dyn Fn(&crate::sim::Sample) -> f64| -> Vec<(f64, f64)> {
-        samples.iter().map(|s| (s.step as f64, f(s))).collect()
-    };
-    let unit = |d: usize| match robot.dofs[d].kind {
+    let drawers: [&Drawer; 8] = [
+        &joint_rates_figure,
+        &joints_figure,
+        &relative_position_figure,
+        &relative_error_figure,
+        &head_paths_figure,
+        &clearance_figure,
+        &|model, run| match &run.cutting {
+            Some(cutting) => crate::sim::cutting_figures::figures(model, cutting),
+            None => Ok(Vec::new()),
+        },
+        &|model, run| Ok(crate::sim::loads::figure(model, run)?.into_iter().collect()),
+    ];
+    let drawn = drawers.par_iter().map(|draw| draw(model, run)).collect::<Result<Vec<_>, _>>()?;
+    Ok(drawn.into_iter().flatten().collect())
+}
+
+/// (step, value) of every control step's sample.
+fn steps(run: &Run, value: impl Fn(&crate::sim::Sample) -> f64) -> Vec<(f64, f64)> {
+    run.samples.iter().map(|s| (s.step as f64, value(s))).collect()
+}
+
+/// The units of a joint's value and rate.
+fn units(model: &Model, dof: usize) -> (&'static str, &'static str) {
+    match model.robot.dofs[dof].kind {
         crate::robot::JointKind::Prismatic => ("length (m)", "rate (m/s)"),
         _ => ("angle (rad)", "rate (rad/s)"),
-    };
-    let step_axis = format!("control step ({} s each)", model.control_period);
-    let mut figures = Vec::new();
+    }
+}
 
-    // Figure 12: the controlled joint rates
-    let rates: Vec<Panel> = (0..robot.ndofs())
+/// The x axis of the figures over control steps.
+fn step_axis(model: &Model) -> String {
+    format!("control step ({} s each)", model.control_period)
+}
+
+/// Figure 12: the controlled joint rates.
+fn joint_rates_figure(model: &Model, run: &Run) -> Drawn {
+    let rates: Vec<Panel> = (0..model.robot.ndofs())
         .map(|d| Panel {
-            title: robot.dofs[d].name.clone(),
-            x_label: step_axis.clone(),
-            y_label: unit(d).1.into(),
-            series: vec![Series::new("commanded", steps(&|s| s.q_dot_command[d]))],
+            title: model.robot.dofs[d].name.clone(),
+            x_label: step_axis(model),
+            y_label: units(model, d).1.into(),
+            series: vec![Series::new("commanded", steps(run, |s| s.q_dot_command[d]))],
             ..Panel::default()
         })
         .collect();
-    figures.push((
+    Ok(vec![(
         "fig12_joint_rates.svg".into(),
         panels_svg("Joint rates commanded by the controller (Fig. 12)", &rates, 2)?,
-    ));
+    )])
+}
 
-    // Figure 13: joints desired and measured
-    let joints: Vec<Panel> = (0..robot.ndofs())
+/// Figure 13: joints desired and measured.
+fn joints_figure(model: &Model, run: &Run) -> Drawn {
+    let joints: Vec<Panel> = (0..model.robot.ndofs())
         .map(|d| Panel {
-            title: robot.dofs[d].name.clone(),
-            x_label: step_axis.clone(),
-            y_label: unit(d).0.into(),
+            title: model.robot.dofs[d].name.clone(),
+            x_label: step_axis(model),
+            y_label: units(model, d).0.into(),
             series: vec![
-                Series::new("desired", steps(&|s| s.q_desired[d])),
-                Series::new("measured", steps(&|s| s.q[d])),
+                Series::new("desired", steps(run, |s| s.q_desired[d])),
+                Series::new("measured", steps(run, |s| s.q[d])),
             ],
             ..Panel::default()
         })
         .collect();
-    figures.push(("fig13_joints.svg".into(), panels_svg("Joint angles and lengths (Fig. 13)", &joints, 2)?));
+    Ok(vec![("fig13_joints.svg".into(), panels_svg("Joint angles and lengths (Fig. 13)", &joints, 2)?)])
+}
 
-    // Figure 14: relative position, desired and measured
+/// Figure 14: relative position, desired and measured.
+fn relative_position_figure(model: &Model, run: &Run) -> Drawn {
     let axes = ["x", "y", "z"];
     let relative: Vec<Panel> = (0..3)
         .map(|i| Panel {
             title: format!("relative position {}", axes[i]),
-            x_label: step_axis.clone(),
+            x_label: step_axis(model),
             y_label: format!("{} (m)", axes[i]),
             series: vec![
-                Series::new("desired X_Rd", steps(&|s| s.relative_desired[i])),
-                Series::new("measured X_R", steps(&|s| s.relative_measured[i])),
+                Series::new("desired X_Rd", steps(run, |s| s.relative_desired[i])),
+                Series::new("measured X_R", steps(run, |s| s.relative_measured[i])),
             ],
             ..Panel::default()
         })
         .collect();
-    figures.push((
+    Ok(vec![(
         "fig14_relative_position.svg".into(),
         panels_svg(
             "Convergence of the relative position, right head in the left head's frame (Fig. 14)",
             &relative,
             3,
         )?,
-    ));
+    )])
+}
 
-    // Figure 15: the relative position error, then its size on a log scale, where the
-    // centimetre left after convergence and the threshold show
+/// Figure 15: the relative position error, then its size on a log scale, where the
+/// centimetre left after convergence and the threshold show.
+fn relative_error_figure(model: &Model, run: &Run) -> Drawn {
     let components = Panel {
         title: "e = X_Rd - X_R".into(),
-        x_label: step_axis.clone(),
+        x_label: step_axis(model),
         y_label: "error (m)".into(),
         series: vec![
-            Series::new("e_x", steps(&|s| s.error[0])),
-            Series::new("e_y", steps(&|s| s.error[1])),
-            Series::new("e_z", steps(&|s| s.error[2])),
+            Series::new("e_x", steps(run, |s| s.error[0])),
+            Series::new("e_y", steps(run, |s| s.error[1])),
+            Series::new("e_z", steps(run, |s| s.error[2])),
         ],
         ..Panel::default()
     };
@@ -182,21 +221,23 @@ pub fn figures(model: &Model, run: &Run) -> Result<Vec<(String, String)>, PlotEr
     };
     let size = Panel {
         title: format!("|e_p|, log scale: {converged}"),
-        x_label: step_axis.clone(),
+        x_label: step_axis(model),
         y_label: "|e_p| (m)".into(),
-        series: vec![Series::new("|e_p|", steps(&|s| s.position_error))],
+        series: vec![Series::new("|e_p|", steps(run, |s| s.position_error))],
         levels: vec![(format!("convergence threshold {CONVERGENCE_THRESHOLD_M} m"), CONVERGENCE_THRESHOLD_M)],
         log_y: true,
         ..Panel::default()
     };
-    figures.push((
+    Ok(vec![(
         "fig15_relative_error.svg".into(),
         panels_svg("Relative position error (Fig. 15)", &[components, size], 1)?,
-    ));
+    )])
+}
 
-    // Figure 16: both heads' paths
+/// Figure 16: both heads' paths.
+fn head_paths_figure(_model: &Model, run: &Run) -> Drawn {
     let path = |arm: usize, desired: bool| -> Vec<[f64; 3]> {
-        samples.iter().map(|s| if desired { s.heads_desired[arm] } else { s.heads[arm] }).collect()
+        run.samples.iter().map(|s| if desired { s.heads_desired[arm] } else { s.heads[arm] }).collect()
     };
     let paths = vec![
         ("left head, desired".to_string(), path(0, true)),
@@ -204,16 +245,18 @@ pub fn figures(model: &Model, run: &Run) -> Result<Vec<(String, String)>, PlotEr
         ("right head, desired".to_string(), path(1, true)),
         ("right head, measured".to_string(), path(1, false)),
     ];
-    figures.push((
+    Ok(vec![(
         "fig16_head_paths.svg".into(),
         paths_3d_svg(
             "Cutter-head paths in the root frame, one scale on every axis (Fig. 16)",
             ["x along the rail (m)", "y to the left (m)", "z up (m)"],
             &paths,
         )?,
-    ));
+    )])
+}
 
-    // the smallest distances over time, with the clearances
+/// The smallest distances over time, with the clearances.
+fn clearance_figure(model: &Model, run: &Run) -> Drawn {
     let series = &run.monitor.series;
     let mut panels = vec![Panel {
         title: "closest left-arm link to a right-arm link".into(),
@@ -239,23 +282,16 @@ pub fn figures(model: &Model, run: &Run) -> Result<Vec<(String, String)>, PlotEr
             ..Panel::default()
         });
     }
-    figures.push(("clearance.svg".into(), panels_svg("Smallest distances during the run", &panels, 1)?));
-    if let Some(cutting) = &run.cutting {
-        figures.extend(crate::sim::cutting_figures::figures(model, cutting)?);
-    }
-    figures.extend(crate::sim::loads::figure(model, run)?);
-    Ok(figures)
+    Ok(vec![("clearance.svg".into(), panels_svg("Smallest distances during the run", &panels, 1)?)])
 }
 
-/// Writes the run's files into `staging`, the figures drawn beside the tables on a
-/// second thread, and gives the figures back (for the report).
-pub fn write(
-    model: &Model,
-    run: &Run,
-    summary: &Summary,
-    staging: &Staging,
-) -> Result<Vec<(String, String)>, ReportError> {
-    let (drawn, tables) = rayon::join(|| figures(model, run), || (timeseries_csv(model, run), events_csv(model, run)));
+/// Writes the run's files into `staging`, and its report.html when `report` is set: the
+/// tables, each figure and the report's replay are made side by side on the cores free.
+pub fn write(model: &Model, run: &Run, summary: &Summary, staging: &Staging, report: bool) -> Result<(), ReportError> {
+    let ((drawn, replay), tables) = rayon::join(
+        || rayon::join(|| figures(model, run), || report.then(|| crate::sim::report::replay_block(model, run))),
+        || (timeseries_csv(model, run), events_csv(model, run)),
+    );
     staging.write("timeseries.csv", tables.0.as_bytes())?;
     staging.write("events.csv", tables.1.as_bytes())?;
     let drawn = drawn?;
@@ -265,5 +301,9 @@ pub fn write(
     let mut json = serde_json::to_string_pretty(summary)?;
     json.push('\n');
     staging.write("summary.json", json.as_bytes())?;
-    Ok(drawn)
+    if let Some(replay) = replay {
+        let page = crate::sim::report::page(model, run, summary, Ok(&drawn), &replay);
+        staging.write(crate::sim::report::FILE_NAME, page.as_bytes())?;
+    }
+    Ok(())
 }

@@ -23,7 +23,6 @@ use std::fmt::Write as _;
 use serde::Serialize;
 
 use crate::io::html::{self, Cell};
-use crate::io::output::{OutputError, Staging};
 use crate::io::plot::PlotError;
 use crate::robot::kinematics::{head_poses, link_poses};
 use crate::robot::{Arm, Geometry, Pose};
@@ -679,11 +678,42 @@ pub fn html_with(
     summary: &Summary,
     figures: Result<Vec<(String, String)>, PlotError>,
 ) -> String {
+    page(model, run, summary, figures.as_deref(), &replay_block(model, run))
+}
+
+/// The replay's part of the page: its container, data, viewer and start
+/// (viewer/FORMAT.md, "Embedding").
+pub fn replay_block(model: &Model, run: &Run) -> String {
+    let data = replay(model, run);
+    let every = stride(model.control_steps.max(run.samples.len()));
+    let text = serde_json::to_string(&data).unwrap_or_else(|_| "{\"format\":1}".to_string());
+    let mut block = String::with_capacity(text.len() + REPLAY_JS.len() + 512);
+    if every > 1 {
+        let _ = writeln!(block, "<p class=\"note\">The replay shows every {every}th control step.</p>");
+    }
+    block.push_str("<div id=\"dacr-replay-view\"></div>\n");
+    let _ =
+        writeln!(block, "<script type=\"application/json\" id=\"dacr-replay\">{}</script>", html::script_json(&text));
+    let _ = writeln!(block, "<script>{REPLAY_JS}</script>");
+    block.push_str("<script>DacrReplay.boot();</script>\n");
+    block
+}
+
+/// The report page from its parts: the run's figures (or why they could not be drawn)
+/// and its replay block.
+pub fn page(
+    model: &Model,
+    run: &Run,
+    summary: &Summary,
+    figures: Result<&[(String, String)], &PlotError>,
+    replay: &str,
+) -> String {
     let json = serde_json::to_value(summary).unwrap_or(serde_json::Value::Null);
     let verdicts = checks(&json);
     let failing: Vec<&str> = verdicts.iter().filter(|v| v.pass == Some(false)).map(|v| v.name).collect();
     let judged = verdicts.iter().filter(|v| v.pass.is_some()).count();
-    let mut body = String::new();
+    let figure_bytes = figures.map_or(0, |f| f.iter().map(|(_, svg)| svg.len() + 256).sum());
+    let mut body = String::with_capacity(replay.len() + figure_bytes + 64 * 1024);
 
     // the outcome and the verdict
     let _ = writeln!(body, "<h1>dacr report: {}</h1>", html::escape(&model.name));
@@ -700,18 +730,8 @@ pub fn html_with(
     body.push_str(&verdict);
     body.push('\n');
 
-    // the replay: container, data, viewer, start (viewer/FORMAT.md, "Embedding")
-    let data = replay(model, run);
-    let every = stride(model.control_steps.max(run.samples.len()));
-    if every > 1 {
-        let _ = writeln!(body, "<p class=\"note\">The replay shows every {every}th control step.</p>");
-    }
-    let text = serde_json::to_string(&data).unwrap_or_else(|_| "{\"format\":1}".to_string());
-    body.push_str("<div id=\"dacr-replay-view\"></div>\n");
-    let _ =
-        writeln!(body, "<script type=\"application/json\" id=\"dacr-replay\">{}</script>", html::script_json(&text));
-    let _ = writeln!(body, "<script>{REPLAY_JS}</script>");
-    body.push_str("<script>DacrReplay.boot();</script>\n");
+    // the replay: container, data, viewer, start
+    body.push_str(replay);
 
     // checks, and the paper's figures
     body.push_str("<h2>Checks</h2>\n");
@@ -775,7 +795,7 @@ pub fn html_with(
     body.push_str("<h2>Figures</h2>\n");
     match figures {
         Ok(figures) => {
-            for (name, svg) in &figures {
+            for (name, svg) in figures {
                 body.push_str(&html::figure(name, svg));
             }
         }
@@ -802,17 +822,6 @@ pub fn html_with(
 pub fn expected_size(model: &Model) -> usize {
     let steps = model.control_steps.min(MAX_REPLAY_STEPS);
     REPLAY_JS.len() + steps * (model.robot.links.len() * 70 + 200) + 700_000
-}
-
-/// Writes `report.html` into `staging`, with the figures `outputs::write` drew.
-pub fn write(
-    model: &Model,
-    run: &Run,
-    summary: &Summary,
-    figures: Vec<(String, String)>,
-    staging: &Staging,
-) -> Result<(), OutputError> {
-    staging.write(FILE_NAME, html_with(model, run, summary, Ok(figures)).as_bytes())
 }
 
 #[cfg(test)]

@@ -79,9 +79,10 @@ fn section_raster(rock: &RockModel, cutting: &CuttingReport, design: &DesignSect
     let rows = crate::sim::rock::quality::inside_rows(rock, design);
     let mut cells = Vec::with_capacity(grid.ny * grid.nz);
     for j in 0..grid.nz {
-        for (i, rows) in rows.iter().enumerate() {
+        for (rows, &removed) in rows.iter().zip(face.removed_row(j)) {
             let inside = rows.contains(&j);
-            let open = face.surface_x(i, j) > station;
+            // the surface x of `Face::surface_x`, read a row at a time
+            let open = grid.x0 + removed > station;
             cells.push(match (inside, open) {
                 (true, true) => 1,
                 (false, true) => 2,

@@ -156,7 +156,7 @@ pub enum PlanError {
     #[error("the written scenario does not build: {0}")]
     Scenario(#[from] ScenarioError),
     #[error("the plan was run before it was written and does not hold: {tried}{advice}")]
-    Refused { tried: String, advice: &'static str },
+    Refused { tried: String, advice: String },
 }
 
 /// One widened joint limit.
@@ -294,7 +294,7 @@ pub fn checked_reporting(
     let margins: Vec<f64> =
         std::iter::once(spec.pass_margin).chain(PASS_MARGINS.into_iter().filter(|&m| m > spec.pass_margin)).collect();
     let mut attempts: Vec<Attempt> = Vec::new();
-    let mut advice = "";
+    let mut advice = String::new();
     let (mut from, mut passes, mut underbreak) = (0, None, None);
     'margins: for (m, &pass_margin) in margins.iter().enumerate() {
         // a plan slowed for the controller stays slowed with denser passes
@@ -304,13 +304,13 @@ pub fn checked_reporting(
             // whole hundredths, so the file says what was run
             let slowdown = ((first * factor) * 100.0).round() / 100.0;
             if slowdown > MAX_SLOWDOWN && !attempts.is_empty() {
-                advice = "; slowed to the most a plan may be (300 x), it still does not hold";
+                advice = format!("; slowed to the most a plan may be ({MAX_SLOWDOWN} x), it still does not hold");
                 break 'margins;
             }
             let spec = PlanSpec { pass_margin, slowdown: slowdown.min(MAX_SLOWDOWN), ..spec.clone() };
             let plan = match plan(base, robot, &spec, target) {
                 Err(PlanError::RailTooShort { .. }) if !attempts.is_empty() => {
-                    advice = "; the cycle with denser passes outruns the rail";
+                    advice = "; the cycle with denser passes outruns the rail".into();
                     break 'margins;
                 }
                 other => other?,
@@ -345,13 +345,13 @@ pub fn checked_reporting(
             attempts.push(Attempt { slowdown: spec.slowdown, pass_margin, physics_step, faults });
             let faults = &attempts.last().expect("just pushed").faults;
             if faults.iter().any(|f| matches!(f, Fault::Failed { .. })) {
-                advice = "; a run that fails is not mended by time or passes";
+                advice = "; a run that fails is not mended by time or passes".into();
                 break 'margins;
             }
             // (a collision of heads the loads threw off their path is the overload's: slower, it may not come)
             let overloaded = faults.iter().any(|f| matches!(f, Fault::Overload { .. }));
             if !overloaded && faults.iter().any(|f| matches!(f, Fault::Collision { .. })) {
-                advice = "; a plan that collides is not mended by time or passes";
+                advice = "; a plan that collides is not mended by time or passes".into();
                 break 'margins;
             }
             if !faults.iter().any(Fault::mended_by_time) {
@@ -367,14 +367,16 @@ pub fn checked_reporting(
                 "; slowed to the most it may be, its cutting loads still overload it (give a softer rock, or plan with --no-loads)"
             } else {
                 "; slowed to the most it may be, the controller still cannot follow it"
-            };
+            }
+            .into();
             break;
         };
         advice = if last.iter().any(Fault::mended_by_time) {
             "; slowed to the most it may be the controller still cannot follow it, and the passes leave rock between their ends"
         } else {
             "; denser passes (pass margins up to 0.4) do not take the rock the S path leaves between the passes' ends"
-        };
+        }
+        .into();
         // denser passes that leave as much are no way out
         if underbreak.is_some_and(|before: f64| left > before - 0.005) {
             break;

@@ -1,5 +1,6 @@
 //! `Run` + `Summary` ⇒ files: timeseries.csv, events.csv, summary.json, the paper's
-//! Figures 12–16 and the clearances over time as SVG, written into a staging folder
+//! Figures 12–16, the clearances and the rock's and loads' figures as SVG, and
+//! report.html (see `report`), made side by side and written into a staging folder
 //! (see `output`).
 
 use std::fmt::Write as _;

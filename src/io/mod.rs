@@ -8,6 +8,7 @@
 //! - [`html`]: text, tables and SVG figures ⇒ one self-contained HTML page
 //! - [`random`]: (seed, stream, chunk) ⇒ a portable random stream
 //! - [`guard`]: a panic ⇒ an error message, at the run boundary
+//! - [`bisect`]: where a predicate that holds on a prefix of a range stops holding
 
 pub mod error;
 pub mod output;
@@ -15,3 +16,4 @@ pub mod plot;
 pub mod html;
 pub mod random;
 pub mod guard;
+pub mod bisect;

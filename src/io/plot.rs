@@ -5,6 +5,8 @@
 
 use plotters::prelude::*;
 
+use crate::io::bisect::partition_point;
+
 /// A chart that could not be drawn.
 #[derive(Debug, thiserror::Error)]
 #[error("plot `{title}`: {message}")]
@@ -217,17 +219,6 @@ fn bounds(panel: &Panel, aspect: f64) -> ((f64, f64), (f64, f64)) {
     (xs, ys)
 }
 
-/// The first of `first..end` where `holds` fails, `end` if it never does; `holds` must
-/// hold on a prefix of the range and fail after it.
-fn first_failing(first: usize, end: usize, holds: impl Fn(usize) -> bool) -> usize {
-    let (mut lo, mut hi) = (first, end);
-    while lo < hi {
-        let mid = lo + (hi - lo) / 2;
-        if holds(mid) { lo = mid + 1 } else { hi = mid }
-    }
-    lo
-}
-
 /// The corner of the plotting area with the least drawn in it (upper right on a tie),
 /// where the legend then hides the least.
 fn legend_corner(panel: &Panel, xs: (f64, f64), ys: (f64, f64)) -> SeriesLabelPosition {
@@ -279,9 +270,9 @@ fn corner_counts(panel: &Panel, (x0, x1): (f64, f64), (y0, y1): (f64, f64)) -> [
         for (row, first, end, _) in r.runs() {
             let v = (log(r.y0 + (row as f64 + 0.5) * r.cell) - ly0) / (ly1 - ly0);
             let (upper, lower) = (v > 2.0 / 3.0, v < 1.0 / 3.0);
-            let left = first_failing(first, end, |c| u(c) < 1.0 / 3.0) - first;
+            let left = partition_point(first..end, |c| u(c) < 1.0 / 3.0) - first;
             let right = end
-                - first_failing(first, end, |c| u(c).partial_cmp(&(2.0 / 3.0)) != Some(std::cmp::Ordering::Greater));
+                - partition_point(first..end, |c| u(c).partial_cmp(&(2.0 / 3.0)) != Some(std::cmp::Ordering::Greater));
             for (k, (inside, n)) in
                 [(upper, right), (upper, left), (lower, right), (lower, left)].into_iter().enumerate()
             {

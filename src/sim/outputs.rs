@@ -102,16 +102,17 @@ pub fn events_csv(model: &Model, run: &Run) -> String {
 type Drawn = Result<Vec<(String, String)>, PlotError>;
 
 /// A function that draws some of a run's figures.
-type Drawer = dyn Fn(&Model, &Run) -> Drawn + Sync;
+type Drawer<'a> = dyn Fn(&Model, &Run) -> Drawn + Sync + 'a;
 
-/// The paper's Figures 12–16 for this run, the clearances, the rock's and the loads'
-/// figures: (file name, SVG), in that order, each drawn on whichever core is free.
-pub fn figures(model: &Model, run: &Run) -> Result<Vec<(String, String)>, PlotError> {
-    let drawers: [&Drawer; 8] = [
+/// The paper's Figures 12–16 for this run (`summary` its summary), the clearances, the
+/// rock's and the loads' figures: (file name, SVG), in that order, each drawn on whichever
+/// core is free.
+pub fn figures(model: &Model, run: &Run, summary: &Summary) -> Result<Vec<(String, String)>, PlotError> {
+    let drawers: [&Drawer<'_>; 8] = [
         &joint_rates_figure,
         &joints_figure,
         &relative_position_figure,
-        &relative_error_figure,
+        &|model, run| relative_error_figure(model, run, summary),
         &head_paths_figure,
         &clearance_figure,
         &|model, run| match &run.cutting {
@@ -203,7 +204,7 @@ fn relative_position_figure(model: &Model, run: &Run) -> Drawn {
 
 /// Figure 15: the relative position error, then its size on a log scale, where the
 /// centimetre left after convergence and the threshold show.
-fn relative_error_figure(model: &Model, run: &Run) -> Drawn {
+fn relative_error_figure(model: &Model, run: &Run, summary: &Summary) -> Drawn {
     let components = Panel {
         title: "e = X_Rd - X_R".into(),
         x_label: step_axis(model),
@@ -215,7 +216,6 @@ fn relative_error_figure(model: &Model, run: &Run) -> Drawn {
         ],
         ..Panel::default()
     };
-    let summary = Summary::of(model, run);
     let converged = match (summary.convergence_step, summary.max_relative_error_after_convergence_m) {
         (Some(k), Some(e)) => format!("below {CONVERGENCE_THRESHOLD_M} m from step {k} on, at most {e:.4} m"),
         _ => format!("not below {CONVERGENCE_THRESHOLD_M} m for good"),
@@ -290,7 +290,12 @@ fn clearance_figure(model: &Model, run: &Run) -> Drawn {
 /// tables, each figure and the report's replay are made side by side on the cores free.
 pub fn write(model: &Model, run: &Run, summary: &Summary, staging: &Staging, report: bool) -> Result<(), ReportError> {
     let ((drawn, replay), tables) = rayon::join(
-        || rayon::join(|| figures(model, run), || report.then(|| crate::sim::report::replay_block(model, run))),
+        || {
+            rayon::join(
+                || figures(model, run, summary),
+                || report.then(|| crate::sim::report::replay_block(model, run)),
+            )
+        },
         || (timeseries_csv(model, run), events_csv(model, run)),
     );
     staging.write("timeseries.csv", tables.0.as_bytes())?;

@@ -667,17 +667,7 @@ fn paper_rows(summary: &serde_json::Value, order: &[String]) -> Vec<Vec<Cell>> {
 /// The page of a run: outcome, checks, the 3-D replay, the paper's figures beside the
 /// run's, the episodes and the SVG figures.
 pub fn html(model: &Model, run: &Run, summary: &Summary) -> String {
-    html_with(model, run, summary, crate::sim::outputs::figures(model, run))
-}
-
-/// The report page with the run's figures as drawn already (`outputs::figures`), or the
-/// reason they could not be.
-pub fn html_with(
-    model: &Model,
-    run: &Run,
-    summary: &Summary,
-    figures: Result<Vec<(String, String)>, PlotError>,
-) -> String {
+    let figures = crate::sim::outputs::figures(model, run, summary);
     page(model, run, summary, figures.as_deref(), &replay_block(model, run))
 }
 

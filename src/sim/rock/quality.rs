@@ -12,6 +12,7 @@ use std::ops::Range;
 use serde::Serialize;
 
 use super::face::{Face, RockModel};
+use crate::io::bisect::partition_point;
 
 /// The design section of the laneway, constant along x: walls at center_y ± width/2 from
 /// the floor up to the springing line floor + wall_height, and over them a roof, flat, or
@@ -237,19 +238,12 @@ fn uniform_removal(face: &Face) -> Option<f64> {
 /// of z is monotone), found by bisection on `contains` itself.
 pub fn inside_rows(model: &RockModel, section: &DesignSection) -> Vec<Range<usize>> {
     let grid = model.grid();
-    let first = |mut lo: usize, mut hi: usize, holds: &dyn Fn(usize) -> bool| {
-        while lo < hi {
-            let mid = lo + (hi - lo) / 2;
-            if holds(mid) { hi = mid } else { lo = mid + 1 }
-        }
-        lo
-    };
     (0..grid.ny)
         .map(|i| {
             let z = |j: usize| model.cell_centre(i, j).1;
             let y = model.cell_centre(i, 0).0;
-            let j0 = first(0, grid.nz, &|j| z(j) >= section.floor);
-            let j1 = first(j0, grid.nz, &|j| !section.contains(y, z(j)));
+            let j0 = partition_point(0..grid.nz, |j| z(j) < section.floor);
+            let j1 = partition_point(j0..grid.nz, |j| section.contains(y, z(j)));
             j0..j1
         })
         .collect()

@@ -279,6 +279,7 @@ impl Face {
             open: vec![0.0; stride],
             dirty: Vec::new(),
             marks: vec![false; blocks],
+            grew: vec![false; stride / LANES],
         };
         Face { grid, stride, removed, pyramid, scratch }
     }
@@ -447,7 +448,7 @@ impl Face {
         }
 
         // the rows, then the pyramid over the blocks that changed
-        let Scratch { poses, reach, last, open, dirty, marks } = &mut scratch;
+        let Scratch { poses, reach, last, open, dirty, marks, grew } = &mut scratch;
         let mut cut = run(Rows {
             grid: &grid,
             stride: self.stride,
@@ -460,6 +461,7 @@ impl Face {
             open: &mut *open,
             dirty: &mut *dirty,
             marks: &mut *marks,
+            grew: &mut *grew,
             model,
         });
         cut.mass = model.strata.materials().iter().zip(&cut.volume_by_material).map(|(m, v)| m.density * v).sum();
@@ -515,6 +517,8 @@ struct Scratch {
     dirty: Vec<usize>,
     /// … marked here.
     marks: Vec<bool>,
+    /// Per chunk of [`LANES`] cells of a row: whether the cut deepened any of them.
+    grew: Vec<bool>,
 }
 
 /// One pose of the swept drum, in the face's coordinates (x measured from x0).
@@ -587,6 +591,7 @@ struct Rows<'a> {
     open: &'a mut [f64],
     dirty: &'a mut Vec<usize>,
     marks: &'a mut [bool],
+    grew: &'a mut [bool],
     model: &'a RockModel,
 }
 
@@ -595,9 +600,12 @@ impl Kernel for Rows<'_> {
 
     #[inline(always)]
     fn run(self) -> Cut {
-        let Rows { grid, stride, drum: (r, h), poses, level0, removed, reach, last, open, dirty, marks, model } = self;
+        let Rows { grid, stride, drum: (r, h), poses, level0, removed, reach, last, open, dirty, marks, grew, model } =
+            self;
         let mut cut = Cut::default();
-        let mut buried = 0.0f64;
+        // the longest buried chord per lane, folded at the end: one running maximum would
+        // chain the lanes and keep the loops from vectorising
+        let mut buried = [0.0f64; LANES];
         let area = grid.cell * grid.cell;
         let offsets: [f64; LANES] = std::array::from_fn(|k| k as f64 * grid.cell);
         let j_lo = poses.iter().map(|p| p.j.0).min().unwrap_or(0);
@@ -614,20 +622,11 @@ impl Kernel for Rows<'_> {
             let ny = grid.ny;
             let n = ib.min(ny);
             {
-                // as slices, so that each maximum runs across the lanes
+                // (a row at an edge of the grid stands in for its missing neighbour)
                 let row = &removed[j * stride..j * stride + ny];
-                let out = &mut open[ia..n];
-                out.copy_from_slice(&row[ia..n]);
-                let first_with_left = usize::from(ia == 0);
-                raise(&mut out[first_with_left..], &row[ia + first_with_left - 1..n - 1]);
-                let with_right = (n - ia).min(ny - 1 - ia);
-                raise(&mut out[..with_right], &row[ia + 1..ia + 1 + with_right]);
-                if j > 0 {
-                    raise(out, &removed[(j - 1) * stride + ia..(j - 1) * stride + n]);
-                }
-                if j + 1 < grid.nz {
-                    raise(out, &removed[(j + 1) * stride + ia..(j + 1) * stride + n]);
-                }
+                let below = if j > 0 { &removed[(j - 1) * stride..(j - 1) * stride + ny] } else { row };
+                let above = if j + 1 < grid.nz { &removed[(j + 1) * stride..(j + 1) * stride + ny] } else { row };
+                open_space(&mut open[ia..n], ia, row, below, above);
             }
             open[n..ib].fill(f64::NEG_INFINITY);
             let (_, zc) = grid.cell_centre(0, j);
@@ -661,11 +660,7 @@ impl Kernel for Rows<'_> {
                     let (lo, hi) = ((b0 * BLOCK).max(ia), (b1 * BLOCK).min(ib).min(ny));
                     if lo < hi {
                         let cut = if p.last { &last[lo..hi] } else { &reach[lo..hi] };
-                        let out = &mut open[lo..hi];
-                        let len = out.len();
-                        raise(out, cut);
-                        raise(&mut out[1..], &cut[..len - 1]);
-                        raise(&mut out[..len - 1], &cut[1..]);
+                        raise_by_neighbourhood(&mut open[lo..hi], cut);
                     }
                 }
             }
@@ -674,22 +669,31 @@ impl Kernel for Rows<'_> {
             let (cells, _) = removed[j * stride + ia..j * stride + ib].as_chunks_mut::<LANES>();
             let (before, _) = reach[ia..ib].as_chunks::<LANES>();
             let (finally, _) = last[ia..ib].as_chunks::<LANES>();
-            let (mut sum, mut thickest, mut touching) = ([0.0; LANES], [0.0f64; LANES], [0u32; LANES]);
-            for (c, ((old, before), finally)) in cells.iter_mut().zip(before).zip(finally).enumerate() {
-                let mut changed = false;
+            // (cells touching counted in floating point, exact, so that the loop vectorises)
+            // (which chunks grew is noted here and the blocks listed after the loop, whose
+            // sums then stay in registers)
+            let (mut sum, mut thickest, mut touching) = ([0.0; LANES], [0.0f64; LANES], [0.0f64; LANES]);
+            let grew = &mut grew[..cells.len()];
+            for ((grew, old), (before, finally)) in
+                grew.iter_mut().zip(cells.iter_mut()).zip(before.iter().zip(finally))
+            {
+                let mut any = 0u64;
                 for k in 0..LANES {
                     let was = old[k];
                     let prev = if before[k] > was { before[k] } else { was };
                     let now = if finally[k] > prev { finally[k] } else { prev };
                     let delta = now - was;
-                    touching[k] += (finally[k] > prev) as u32;
+                    touching[k] += if finally[k] > prev { 1.0 } else { 0.0 };
                     sum[k] += delta;
                     thickest[k] = if delta > thickest[k] { delta } else { thickest[k] };
-                    changed |= delta > 0.0;
+                    any |= u64::from(delta > 0.0);
                     old[k] = now;
                 }
+                *grew = any != 0;
+            }
+            for (c, _) in grew.iter().enumerate().filter(|(_, grew)| **grew) {
                 let block = bj * level0.across + ia / BLOCK + c;
-                if changed && !marks[block] {
+                if !marks[block] {
                     marks[block] = true;
                     dirty.push(block);
                 }
@@ -702,18 +706,72 @@ impl Kernel for Rows<'_> {
                 }
             }
             cut.depth = thickest.iter().fold(cut.depth, |a, &b| a.max(b));
-            cut.contact_area += touching.iter().sum::<u32>() as f64 * area;
+            cut.contact_area += touching.iter().sum::<f64>() * area;
         }
-        cut.buried = buried;
+        cut.buried = buried.iter().fold(0.0, |a, &b| if b > a { b } else { a });
         cut
     }
 }
 
-/// Raises each of `out` to the matching value of `by` (as far as both go).
+/// The larger of two numbers, neither a NaN (a comparison, which vectorises).
 #[inline(always)]
-fn raise(out: &mut [f64], by: &[f64]) {
-    for (o, &v) in out.iter_mut().zip(by) {
-        *o = o.max(v);
+fn larger(a: f64, b: f64) -> f64 {
+    if b > a { b } else { a }
+}
+
+/// How far the open space reaches at the cells `first`.. of a row (as many as `out`
+/// holds): the deepest removal of each cell, of its neighbours along the row that exist,
+/// and of the cells `below` and `above` it. One pass, each value written once (a pass a
+/// neighbour would store and load every value again).
+#[inline(always)]
+fn open_space(out: &mut [f64], first: usize, row: &[f64], below: &[f64], above: &[f64]) {
+    let ny = row.len();
+    let end = first + out.len();
+    let at_edge = |i: usize| {
+        let mut m = larger(larger(row[i], below[i]), above[i]);
+        if i > 0 {
+            m = larger(m, row[i - 1]);
+        }
+        if i + 1 < ny {
+            m = larger(m, row[i + 1]);
+        }
+        m
+    };
+    // the cells with both neighbours along the row: a..b
+    let a = first.max(1);
+    let b = end.min(ny.saturating_sub(1)).max(a);
+    for i in first..a {
+        out[i - first] = at_edge(i);
+    }
+    if a < b {
+        let inner = out[a - first..b - first].iter_mut().zip(row[a - 1..b - 1].iter().zip(&row[a + 1..b + 1]));
+        let column = row[a..b].iter().zip(below[a..b].iter().zip(&above[a..b]));
+        for ((o, (&left, &right)), (&centre, (&down, &up))) in inner.zip(column) {
+            *o = larger(larger(larger(centre, left), larger(right, down)), up);
+        }
+    }
+    for i in b..end {
+        out[i - first] = at_edge(i);
+    }
+}
+
+/// Raises each of `out` to the largest of `by` at the same cell and its neighbours
+/// within `by` (of the same length), in one pass.
+#[inline(always)]
+fn raise_by_neighbourhood(out: &mut [f64], by: &[f64]) {
+    let len = out.len();
+    if len < 3 {
+        for (i, o) in out.iter_mut().enumerate() {
+            let (lo, hi) = (i.saturating_sub(1), (i + 2).min(len));
+            *o = by[lo..hi].iter().fold(*o, |m, &v| larger(m, v));
+        }
+        return;
+    }
+    out[0] = larger(out[0], larger(by[0], by[1]));
+    out[len - 1] = larger(out[len - 1], larger(by[len - 1], by[len - 2]));
+    let inner = out[1..len - 1].iter_mut().zip(by[..len - 2].iter().zip(&by[1..len - 1]).zip(&by[2..]));
+    for (o, ((&left, &centre), &right)) in inner {
+        *o = larger(*o, larger(larger(left, centre), right));
     }
 }
 
@@ -747,11 +805,8 @@ fn far_ends<const KIND: u8>(
     (h, depth): (f64, f64),
     open: &[f64; LANES],
     out: &mut [f64; LANES],
-    buried: &mut f64,
+    buried: &mut [f64; LANES],
 ) {
-    // the longest buried chord per lane, folded after the loop: a running maximum through
-    // `buried` would chain the lanes and keep the loop from vectorising
-    let mut chords = [0.0f64; LANES];
     for k in 0..LANES {
         let dy = dy0 + offsets[k];
         let beta = dy * p.a[1] + row.beta;
@@ -779,11 +834,9 @@ fn far_ends<const KIND: u8>(
         let inside = radial & slab & (near <= far);
         let hit = inside & (x2 > out[k]) & reached;
         // a chord through rock no open space reaches: its whole length is in the rock
-        chords[k] = if inside & !reached { far - near } else { 0.0 };
+        let chord = if inside & !reached { far - near } else { 0.0 };
+        buried[k] = if chord > buried[k] { chord } else { buried[k] };
         out[k] = if hit { x2 } else { out[k] };
-    }
-    for chord in chords {
-        *buried = if chord > *buried { chord } else { *buried };
     }
 }
 
@@ -1160,7 +1213,7 @@ mod tests {
                     (h, 100.0),
                     &[f64::INFINITY; LANES],
                     &mut out,
-                    &mut 0.0,
+                    &mut [0.0; LANES],
                 ),
                 (_, true) => far_ends::<PERPENDICULAR>(
                     &p,
@@ -1169,7 +1222,7 @@ mod tests {
                     (h, 100.0),
                     &[f64::INFINITY; LANES],
                     &mut out,
-                    &mut 0.0,
+                    &mut [0.0; LANES],
                 ),
                 _ => far_ends::<GENERAL>(
                     &p,
@@ -1178,7 +1231,7 @@ mod tests {
                     (h, 100.0),
                     &[f64::INFINITY; LANES],
                     &mut out,
-                    &mut 0.0,
+                    &mut [0.0; LANES],
                 ),
             }
             let x2 = out[0];
@@ -1361,6 +1414,34 @@ mod tests {
         assert_eq!(uncut, 0, "cells the slow sweep cut by more than half a cell and the fast one left");
         assert!(worst < half, "largest difference between the faces {worst} m");
         assert!((one.volume / slow_volume - 1.0).abs() < 0.005, "volumes {} vs {slow_volume}", one.volume);
+    }
+
+    #[test]
+    fn the_open_space_passes_take_each_cells_neighbourhood_at_every_edge() {
+        let mut rng = Xoshiro256PlusPlus::for_chunk(3, 0, 0);
+        for ny in 1..12 {
+            let mut draw = || (0..ny).map(|_| (rng.next_f64() * 4.0).floor()).collect::<Vec<f64>>();
+            let (row, below, above, by) = (draw(), draw(), draw(), draw());
+            // every span of the row, against the definition cell by cell
+            for first in 0..ny {
+                for end in first + 1..=ny {
+                    let mut out = vec![f64::NAN; end - first];
+                    open_space(&mut out, first, &row, &below, &above);
+                    for i in first..end {
+                        let along = row[i.saturating_sub(1)..(i + 2).min(ny)].iter().copied();
+                        let expected = along.chain([below[i], above[i]]).fold(f64::NEG_INFINITY, f64::max);
+                        assert_eq!(out[i - first], expected, "ny {ny}, span {first}..{end}, cell {i}");
+                    }
+                }
+            }
+            let start: Vec<f64> = draw();
+            let mut out = start.clone();
+            raise_by_neighbourhood(&mut out, &by);
+            for i in 0..ny {
+                let expected = by[i.saturating_sub(1)..(i + 2).min(ny)].iter().fold(start[i], |m, &v| m.max(v));
+                assert_eq!(out[i], expected, "ny {ny}, cell {i}");
+            }
+        }
     }
 
     #[test]

@@ -22,6 +22,7 @@
 //! the platform or the other arm, the tube behind the drum included, is a collision.
 //! Without a rock the laneway is a boundary: a drum touching it collides too.
 
+mod arch;
 mod rock;
 
 use rapier3d::math::{Pose, Vector};
@@ -243,6 +244,10 @@ pub struct Monitor {
     smallest_radius: f32,
     /// The tip links, left and right.
     tips: [usize; 2],
+    /// Per surface: an arch's facets (None for a plane).
+    arch_facets: Vec<Option<arch::ArchFacets>>,
+    /// The facets' distance bounds of the query under way.
+    facet_bounds: Vec<f32>,
 }
 
 /// How far from the rock the monitor measures a shape's distance exactly, m: the least
@@ -394,7 +399,18 @@ impl Monitor {
         }
         let n = shapes.len();
         let smallest_radius = shapes.iter().map(|s| s.radius).fold(f32::INFINITY, f32::min);
+        let arch_facets = surfaces
+            .iter()
+            .map(|s| match s.bound {
+                laneway::Bound::Arch { y, z, .. } => {
+                    s.shape.as_trimesh().and_then(|m| arch::ArchFacets::new(m, (y, z)))
+                }
+                laneway::Bound::Plane { .. } => None,
+            })
+            .collect();
         Monitor {
+            arch_facets,
+            facet_bounds: Vec::new(),
             smallest_radius,
             shapes,
             surfaces,
@@ -448,12 +464,13 @@ impl Monitor {
     fn exact(&mut self, p: usize) -> (f32, Vector, Vector) {
         let pair = &self.pairs[p];
         let mut best = (f32::INFINITY, Vector::ZERO, Vector::ZERO);
+        let mut bounds = std::mem::take(&mut self.facet_bounds);
         for &(i, j) in &pair.shapes {
             self.report.queries += 1;
             let (pose_i, shape_i) = (&self.world[i], &*self.shapes[i].shape);
             if pair.cutting
                 && pair.between == Between::ArmWall
-                && let Some(found) = self.drum_against_arch(i, j)
+                && let Some(found) = self.drum_against_arch(i, j, &mut bounds)
             {
                 if found.0 < best.0 {
                     best = found;
@@ -468,7 +485,10 @@ impl Monitor {
                 // order (it passes the relative pose uninverted), so only this order is right
                 Between::ArmWall => {
                     let surface = &self.surfaces[j];
-                    query::contact(&surface.pose, &*surface.shape, pose_i, shape_i, 1.0e4)
+                    let facets = self.arch_facets[j].as_ref();
+                    let near = facets.and_then(|f| f.contact(&surface.pose, pose_i, shape_i, 1.0e4, &mut bounds));
+                    near.map(Ok)
+                        .unwrap_or_else(|| query::contact(&surface.pose, &*surface.shape, pose_i, shape_i, 1.0e4))
                         .map(|c| c.map(|c| c.flipped()))
                 }
             };
@@ -492,6 +512,7 @@ impl Monitor {
                 }
             }
         }
+        self.facet_bounds = bounds;
         best
     }
 
@@ -502,7 +523,7 @@ impl Monitor {
     /// search a contact query makes on every triangle the drum crosses. None (the contact
     /// query then decides) for any other surface or shape, and for a drum that crosses the
     /// mesh with its deepest point still inside the laneway.
-    fn drum_against_arch(&self, i: usize, j: usize) -> Option<(f32, Vector, Vector)> {
+    fn drum_against_arch(&self, i: usize, j: usize, bounds: &mut Vec<f32>) -> Option<(f32, Vector, Vector)> {
         let surface = &self.surfaces[j];
         let bound = surface.bound;
         if !matches!(bound, laneway::Bound::Arch { .. }) {
@@ -513,8 +534,11 @@ impl Monitor {
         if bound.contains(deepest) {
             return Some((bound.clearance(deepest), deepest, deepest));
         }
+        let (pose, shape) = (&self.world[i], &*self.shapes[i].shape);
+        let near =
+            self.arch_facets[j].as_ref().and_then(|f| f.closest_points(&surface.pose, pose, shape, 1.0e4, bounds));
         let found =
-            query::closest_points(&surface.pose, &*surface.shape, &self.world[i], &*self.shapes[i].shape, 1.0e4);
+            near.map(Ok).unwrap_or_else(|| query::closest_points(&surface.pose, &*surface.shape, pose, shape, 1.0e4));
         Some(match found {
             Ok(query::ClosestPoints::WithinMargin(on_surface, on_drum)) => {
                 ((on_drum - on_surface).length(), on_drum, on_surface)

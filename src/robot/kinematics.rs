@@ -117,47 +117,72 @@ pub struct Kinematics {
 impl Kinematics {
     /// Forward kinematics of both chains at `q`.
     pub fn at(robot: &Robot, q: &[f64]) -> Kinematics {
+        let mut kinematics = Kinematics::new(robot);
+        kinematics.update(robot, q);
+        kinematics
+    }
+
+    /// Room for the kinematics of `robot`, heads at the identity until [`Kinematics::update`].
+    pub fn new(robot: &Robot) -> Kinematics {
+        let chains = &robot.chains;
+        let room = |arm: Arm| Vec::with_capacity(chains.prefix.len() + chains.branches[arm.index()].len());
+        Kinematics { heads: [Pose::identity(); 2], joint_frames: Arm::BOTH.map(room), ndofs: robot.ndofs() }
+    }
+
+    /// Forward kinematics of both chains at `q`, in place: no allocation once made by
+    /// [`Kinematics::new`] for the same robot.
+    pub fn update(&mut self, robot: &Robot, q: &[f64]) {
         assert_eq!(q.len(), robot.ndofs(), "one value per degree of freedom");
         let chains = &robot.chains;
-        let mut shared = Vec::with_capacity(chains.prefix.len());
+        // the shared joints, into both chains
+        let [left, right] = &mut self.joint_frames;
+        left.clear();
         let mut branch = Frame::<f64>::identity();
         for step in &chains.prefix {
             branch.enter_joint(step);
-            shared.push(frame_of(&branch, step));
+            left.push(frame_of(&branch, step));
             branch.apply_motion(step, q[step.dof]);
         }
-        let mut heads = [Pose::identity(); 2];
-        let joint_frames = Arm::BOTH.map(|arm| {
-            let steps = &chains.branches[arm.index()];
-            let mut frames = Vec::with_capacity(shared.len() + steps.len());
-            frames.extend_from_slice(&shared);
+        right.clear();
+        right.extend_from_slice(left);
+        // each arm's own joints, then its head
+        for arm in Arm::BOTH {
+            let frames = &mut self.joint_frames[arm.index()];
             let mut frame = branch;
-            for step in steps {
+            for step in &chains.branches[arm.index()] {
                 frame.enter_joint(step);
                 frames.push(frame_of(&frame, step));
                 frame.apply_motion(step, q[step.dof]);
             }
-            heads[arm.index()] = frame.pose(&chains.tip_offsets[arm.index()]);
-            frames
-        });
-        Kinematics { heads, joint_frames, ndofs: robot.ndofs() }
+            self.heads[arm.index()] = frame.pose(&chains.tip_offsets[arm.index()]);
+        }
+        self.ndofs = robot.ndofs();
     }
 
     /// The arm's geometric Jacobian at its head centre: 6 × n, root frame, linear rows
     /// first; columns of the other arm's joints are zero.
     pub fn arm_jacobian(&self, arm: Arm) -> Matrix6xX<f64> {
-        let tip = self.heads[arm.index()].translation.vector;
         let mut j = Matrix6xX::zeros(self.ndofs);
-        for f in &self.joint_frames[arm.index()] {
-            let (linear, angular) = match f.kind {
+        for c in 0..self.ndofs {
+            let (linear, angular) = self.arm_column(arm, c);
+            j.fixed_view_mut::<3, 1>(0, c).copy_from(&linear);
+            j.fixed_view_mut::<3, 1>(3, c).copy_from(&angular);
+        }
+        j
+    }
+
+    /// Column `dof` of the arm's geometric Jacobian, (linear, angular); zero for a joint
+    /// that does not move the arm's head.
+    fn arm_column(&self, arm: Arm, dof: usize) -> (Vector3<f64>, Vector3<f64>) {
+        let tip = self.heads[arm.index()].translation.vector;
+        match self.joint_frames[arm.index()].iter().rfind(|f| f.dof == dof) {
+            Some(f) => match f.kind {
                 JointKind::Revolute => (f.axis.cross(&(tip - f.origin)), f.axis),
                 JointKind::Prismatic => (f.axis, Vector3::zeros()),
                 JointKind::Fixed => (Vector3::zeros(), Vector3::zeros()),
-            };
-            j.fixed_view_mut::<3, 1>(0, f.dof).copy_from(&linear);
-            j.fixed_view_mut::<3, 1>(3, f.dof).copy_from(&angular);
+            },
+            None => (Vector3::zeros(), Vector3::zeros()),
         }
-        j
     }
 
     /// The right head's pose in the left head's frame.
@@ -174,18 +199,22 @@ impl Kinematics {
     /// Ẋ_R = J_R q̇, with Ẋ_R the rate of ³p₆ and the relative angular velocity, both in
     /// the left head's frame.
     pub fn relative_jacobian(&self) -> Matrix6xX<f64> {
-        let j_left = self.arm_jacobian(Arm::Left);
-        let j_right = self.arm_jacobian(Arm::Right);
+        let mut j_r = Matrix6xX::zeros(self.ndofs);
+        self.relative_jacobian_into(&mut j_r);
+        j_r
+    }
+
+    /// [`Kinematics::relative_jacobian`] into `j_r` (6 × n, every entry written), column by
+    /// column from the two arms' Jacobian columns: no allocation.
+    pub fn relative_jacobian_into(&self, j_r: &mut Matrix6xX<f64>) {
+        assert_eq!(j_r.ncols(), self.ndofs, "one column per degree of freedom");
         let r = self.heads[0].rotation.transpose();
         let r = r.matrix();
         let p = self.relative_pose().position;
         let s = p.cross_matrix();
-        let mut j_r = Matrix6xX::zeros(self.ndofs);
         for c in 0..self.ndofs {
-            let v_left = j_left.fixed_view::<3, 1>(0, c);
-            let w_left = j_left.fixed_view::<3, 1>(3, c);
-            let v_right = j_right.fixed_view::<3, 1>(0, c);
-            let w_right = j_right.fixed_view::<3, 1>(3, c);
+            let (v_left, w_left) = self.arm_column(Arm::Left, c);
+            let (v_right, w_right) = self.arm_column(Arm::Right, c);
             // ṗ_rel = Rᵀ(v_R − v_L) + S(p_rel) Rᵀ ω_L;  ω_rel = Rᵀ(ω_R − ω_L)
             let w_left_local = r * w_left;
             let linear = r * (v_right - v_left) + s * w_left_local;
@@ -193,7 +222,6 @@ impl Kinematics {
             j_r.fixed_view_mut::<3, 1>(0, c).copy_from(&linear);
             j_r.fixed_view_mut::<3, 1>(3, c).copy_from(&angular);
         }
-        j_r
     }
 }
 

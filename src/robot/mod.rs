@@ -30,4 +30,7 @@ pub mod ik;
 pub mod pseudo_inverse;
 
 pub use description::Robot;
-pub use tree::{Arm, CollisionShape, Dof, Geometry, Inertial, Joint, JointKind, Limits, Link, Pose, RobotNames};
+pub use tree::{
+    Arm, CollisionShape, Dof, Geometry, INLINE_JOINTS, Inertial, Joint, JointKind, JointValues, Limits, Link, Pose,
+    RobotNames,
+};

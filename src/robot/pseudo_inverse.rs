@@ -4,8 +4,21 @@
 //! σᵢ = 0 are dropped, as in the Moore–Penrose inverse. The singular values are kept,
 //! because the relative Jacobian J_R is rank-deficient along much of the paper's path
 //! and the smallest of them says how close a configuration is to that.
+//!
+//! nalgebra's SVD of a 6 × n matrix allocates its factors when n is a run-time size, so
+//! for n up to [`INLINE_JOINTS`] the matrix is copied into a fixed-size one of exactly
+//! its width and decomposed on the stack: the same algorithm, operation for operation,
+//! so the same bits. A wider matrix takes the dynamic SVD, to the same result.
 
-use rapier3d::na::{Const, DMatrix, Dyn, Matrix6xX, SVD};
+use rapier3d::na::allocator::Allocator;
+use rapier3d::na::{
+    Const, DMatrix, DefaultAllocator, Dim, DimDiff, DimMin, DimMinimum, DimSub, Dyn, Matrix6xX, OMatrix, SVD, U1,
+};
+
+use crate::robot::INLINE_JOINTS;
+
+// `by_width` in `damped_pseudo_inverse_into` lists every width from 1 to INLINE_JOINTS
+const _: () = assert!(INLINE_JOINTS == 8);
 
 /// A pseudo-inverse and the singular values it was made from.
 #[derive(Clone, Debug)]
@@ -17,6 +30,12 @@ pub struct PseudoInverse {
 }
 
 impl PseudoInverse {
+    /// Room for the pseudo-inverse of a 6 × `ncols` matrix, zero until filled by
+    /// [`damped_pseudo_inverse_into`].
+    pub fn zeros(ncols: usize) -> PseudoInverse {
+        PseudoInverse { matrix: DMatrix::zeros(ncols, 6), singular_values: Vec::with_capacity(6) }
+    }
+
     /// The smallest singular value (0 for an empty matrix).
     pub fn min_singular_value(&self) -> f64 {
         self.singular_values.last().copied().unwrap_or(0.0)
@@ -37,22 +56,70 @@ pub enum PseudoInverseError {
 /// The damped pseudo-inverse of `a` with damping `lambda` (≥ 0; 0 gives the
 /// Moore–Penrose inverse).
 pub fn damped_pseudo_inverse(a: &Matrix6xX<f64>, lambda: f64) -> Result<PseudoInverse, PseudoInverseError> {
+    let mut out = PseudoInverse::zeros(a.ncols());
+    damped_pseudo_inverse_into(a, lambda, &mut out)?;
+    Ok(out)
+}
+
+/// [`damped_pseudo_inverse`] into `out`, reusing its storage: no allocation when `out`
+/// was made by `PseudoInverse::zeros(a.ncols())` and `a` has at most
+/// [`INLINE_JOINTS`] columns. On an error `out` is left as it was or partly written.
+pub fn damped_pseudo_inverse_into(
+    a: &Matrix6xX<f64>,
+    lambda: f64,
+    out: &mut PseudoInverse,
+) -> Result<(), PseudoInverseError> {
     if a.iter().any(|v| !v.is_finite()) {
         return Err(PseudoInverseError::NonFinite);
     }
-    let svd: SVD<f64, Const<6>, Dyn> =
-        SVD::try_new_unordered(a.clone(), true, true, f64::EPSILON, 200).ok_or(PseudoInverseError::NoConvergence)?;
+    // one fixed width per column count up to INLINE_JOINTS, dynamic beyond
+    macro_rules! by_width {
+        ($($n:literal)*) => {
+            match a.ncols() {
+                $($n => decompose::<Const<$n>>(a, lambda, out),)*
+                _ => decompose::<Dyn>(a, lambda, out),
+            }
+        };
+    }
+    by_width!(1 2 3 4 5 6 7 8)
+}
+
+/// The SVD of `a` held at column dimension `C`, and A⁺ assembled from it into `out`.
+fn decompose<C: Dim>(a: &Matrix6xX<f64>, lambda: f64, out: &mut PseudoInverse) -> Result<(), PseudoInverseError>
+where
+    Const<6>: DimMin<C>,
+    DimMinimum<Const<6>, C>: DimSub<U1>,
+    DefaultAllocator: Allocator<Const<6>, C>
+        + Allocator<C>
+        + Allocator<Const<6>>
+        + Allocator<DimDiff<DimMinimum<Const<6>, C>, U1>>
+        + Allocator<DimMinimum<Const<6>, C>, C>
+        + Allocator<Const<6>, DimMinimum<Const<6>, C>>
+        + Allocator<DimMinimum<Const<6>, C>>,
+{
+    let n = a.ncols();
+    let held = OMatrix::<f64, Const<6>, C>::from_fn_generic(Const::<6>, C::from_usize(n), |r, c| a[(r, c)]);
+    let svd = SVD::try_new_unordered(held, true, true, f64::EPSILON, 200).ok_or(PseudoInverseError::NoConvergence)?;
     let u = svd.u.as_ref().expect("U was requested");
     let v_t = svd.v_t.as_ref().expect("Vᵀ was requested");
-    let n = v_t.ncols();
-    let mut order: Vec<usize> = (0..svd.singular_values.len()).collect();
-    order.sort_by(|&i, &j| svd.singular_values[j].total_cmp(&svd.singular_values[i]));
-    let largest = order.first().map_or(0.0, |&i| svd.singular_values[i]);
+    let sigma_of = |i: usize| svd.singular_values[i];
+
+    // the singular values largest first (a stable sort: ties keep their order)
+    let count = svd.singular_values.len();
+    let mut order = [0, 1, 2, 3, 4, 5];
+    let order = &mut order[..count];
+    order.sort_by(|&i, &j| sigma_of(j).total_cmp(&sigma_of(i)));
+    let largest = order.first().map_or(0.0, |&i| sigma_of(i));
     let cutoff = largest * f64::EPSILON * 8.0;
     let lambda2 = lambda * lambda;
-    let mut matrix = DMatrix::zeros(n, 6);
-    for &i in &order {
-        let sigma = svd.singular_values[i];
+    if out.matrix.shape() == (n, 6) {
+        out.matrix.fill(0.0);
+    } else {
+        out.matrix = DMatrix::zeros(n, 6);
+    }
+    let matrix = &mut out.matrix;
+    for &i in order.iter() {
+        let sigma = sigma_of(i);
         let gain = if lambda2 > 0.0 {
             sigma / (sigma * sigma + lambda2)
         } else if sigma > cutoff {
@@ -73,7 +140,9 @@ pub fn damped_pseudo_inverse(a: &Matrix6xX<f64>, lambda: f64) -> Result<PseudoIn
             }
         }
     }
-    Ok(PseudoInverse { matrix, singular_values: order.iter().map(|&i| svd.singular_values[i]).collect() })
+    out.singular_values.clear();
+    out.singular_values.extend(order.iter().map(|&i| sigma_of(i)));
+    Ok(())
 }
 
 #[cfg(test)]
@@ -127,6 +196,21 @@ mod tests {
         // σ / (σ² + λ²) ≤ 1 / (2λ)
         assert!(x.amax() <= 1.0 / (2.0 * lambda));
         assert!((x[0] - 1e-6 / (1e-12 + 0.01)).abs() < 1e-15);
+    }
+
+    #[test]
+    fn the_fixed_size_svd_gives_the_dynamic_ones_bits() {
+        for (n, lambda) in [(7, 0.0), (7, 0.05), (6, 0.0), (4, 0.01), (9, 0.0)] {
+            let mut a = sample(n);
+            // a rank-deficient one too: a zero column, as the rail's in J_R
+            a.column_mut(0).fill(0.0);
+            let mut fixed = PseudoInverse::zeros(n);
+            damped_pseudo_inverse_into(&a, lambda, &mut fixed).unwrap();
+            let mut dynamic = PseudoInverse::zeros(n);
+            decompose::<Dyn>(&a, lambda, &mut dynamic).unwrap();
+            assert_eq!(fixed.singular_values, dynamic.singular_values, "n = {n}, λ = {lambda}");
+            assert_eq!(fixed.matrix, dynamic.matrix, "n = {n}, λ = {lambda}");
+        }
     }
 
     #[test]

@@ -155,6 +155,15 @@ pub struct Link {
     pub arm: Option<Arm>,
 }
 
+/// How many columns a [`JointValues`] holds inline, without allocating (the shipped
+/// robot has 7: the rail and three joints an arm).
+pub const INLINE_JOINTS: usize = 8;
+
+/// One value a degree of freedom, in column order, held inline for up to
+/// [`INLINE_JOINTS`] columns (a larger robot's spill to the heap): the joint vectors of
+/// the records a run keeps every control step.
+pub type JointValues = smallvec::SmallVec<[f64; INLINE_JOINTS]>;
+
 /// A degree of freedom: one movable joint on one of the two chains.
 #[derive(Clone, Debug)]
 pub struct Dof {

@@ -19,11 +19,16 @@
 //!
 //! The commanded arm rates are scaled down together, if need be, so that none exceeds
 //! its velocity limit: the direction of the relative motion is kept.
+//!
+//! A run keeps a [`ControllerState`]: the last step and room for every vector and matrix
+//! on the way to it (the plan's targets, the forward kinematics, J_R, its pseudo-inverse),
+//! sized once for the robot, so that a control step allocates nothing (up to
+//! `INLINE_JOINTS` joints, see `pseudo_inverse`).
 
-use rapier3d::na::{DVector, Vector6};
+use rapier3d::na::{DVector, Matrix6xX, Rotation3, Vector3, Vector6};
 
 use crate::robot::kinematics::{Kinematics, RelativePose};
-use crate::robot::pseudo_inverse::{PseudoInverseError, damped_pseudo_inverse};
+use crate::robot::pseudo_inverse::{PseudoInverse, PseudoInverseError, damped_pseudo_inverse_into};
 use crate::scenario::{ControlLaw, JacobianAt, NullSpace};
 use crate::sim::model::Model;
 use crate::sim::plant::{Command, JointState};
@@ -68,22 +73,122 @@ pub enum ControlError {
     NonFinite { t: f64, joint: String, value: f64 },
 }
 
+/// What the controller keeps from one control step to the next: the step it computed
+/// and room for everything on the way to it, sized once for the model's robot.
+#[derive(Clone, Debug)]
+pub struct ControllerState {
+    /// The last step computed.
+    step: ControlStep,
+    /// The plan at the end of the period.
+    next: JointTarget,
+    /// Forward kinematics, at each configuration of a step in turn.
+    kinematics: Kinematics,
+    /// The configuration predicted for the middle of the period.
+    mid: Vec<f64>,
+    solver: Solver,
+}
+
+impl ControllerState {
+    /// Room for the controller of `model`'s robot.
+    pub fn new(model: &Model) -> ControllerState {
+        let robot = &model.robot;
+        let n = robot.ndofs();
+        let step = ControlStep {
+            command: Command { q_dot: vec![0.0; n], rail_position: 0.0 },
+            target: JointTarget::zeros(n),
+            desired: RelativePose { position: Vector3::zeros(), rotation: Rotation3::identity() },
+            measured: RelativePose { position: Vector3::zeros(), rotation: Rotation3::identity() },
+            error: Vector6::zeros(),
+            min_singular_value: 0.0,
+            rate_scale: 1.0,
+        };
+        ControllerState {
+            step,
+            next: JointTarget::zeros(n),
+            kinematics: Kinematics::new(robot),
+            mid: vec![0.0; n],
+            solver: Solver {
+                j_r: Matrix6xX::zeros(n),
+                pinv: PseudoInverse::zeros(n),
+                q_dot_null: DVector::zeros(n),
+                rates: DVector::zeros(n),
+                back: DVector::zeros(n),
+            },
+        }
+    }
+}
+
+/// Eq. (10)'s solve over the arm joints, with room for its matrices and vectors.
+#[derive(Clone, Debug)]
+struct Solver {
+    /// J_R with the rail's column removed.
+    j_r: Matrix6xX<f64>,
+    /// J_R⁺ and the singular values of J_R.
+    pinv: PseudoInverse,
+    /// q̇_N, the null-space motion.
+    q_dot_null: DVector<f64>,
+    /// The solved joint rates.
+    rates: DVector<f64>,
+    /// J_R⁺ J_R q̇_N.
+    back: DVector<f64>,
+}
+
+impl Solver {
+    /// q̇ = J_R⁺ task + (q̇_N − J_R⁺ J_R q̇_N) at the configuration of `kinematics`, into
+    /// `rates`; the smallest singular value of J_R.
+    fn solve(
+        &mut self,
+        kinematics: &Kinematics,
+        rail: usize,
+        damping: f64,
+        task: &Vector6<f64>,
+    ) -> Result<f64, PseudoInverseError> {
+        kinematics.relative_jacobian_into(&mut self.j_r);
+        self.j_r.column_mut(rail).fill(0.0);
+        damped_pseudo_inverse_into(&self.j_r, damping, &mut self.pinv)?;
+        self.rates.gemv(1.0, &self.pinv.matrix, task, 0.0);
+        let j_q_null: Vector6<f64> = &self.j_r * &self.q_dot_null;
+        self.back.gemv(1.0, &self.pinv.matrix, &j_q_null, 0.0);
+        for ((rate, &null), &back) in self.rates.iter_mut().zip(&self.q_dot_null).zip(&self.back) {
+            *rate += null - back;
+        }
+        Ok(self.pinv.min_singular_value())
+    }
+}
+
 /// One control step of Eq. (10) at time `t` from the measured state.
 pub fn command(model: &Model, state: &JointState, t: f64) -> Result<ControlStep, ControlError> {
+    command_into(model, state, t, &mut ControllerState::new(model)).cloned()
+}
+
+/// [`command`] with the run's controller state: the step is computed into it, and
+/// nothing is allocated for a robot of up to
+/// [`INLINE_JOINTS`](crate::robot::INLINE_JOINTS) joints (the widest relative Jacobian
+/// whose SVD runs on fixed sizes).
+pub fn command_into<'a>(
+    model: &Model,
+    state: &JointState,
+    t: f64,
+    work: &'a mut ControllerState,
+) -> Result<&'a ControlStep, ControlError> {
     let robot = &model.robot;
     let params = &model.controller;
     let dt = model.control_period;
     let n = robot.ndofs();
+    let ControllerState { step, next, kinematics, mid, solver } = work;
+    let target = &mut step.target;
 
     // the plan now and at the end of the period
-    let target = model.reference.at(t);
-    let next = model.reference.at(t + dt);
-    let desired = Kinematics::at(robot, &target.q).relative_pose();
-    let desired_next = Kinematics::at(robot, &next.q).relative_pose();
+    model.reference.at_into(t, target);
+    model.reference.at_into(t + dt, next);
+    kinematics.update(robot, &target.q);
+    let desired = kinematics.relative_pose();
+    kinematics.update(robot, &next.q);
+    let desired_next = kinematics.relative_pose();
 
     // measured relative pose and error (Eq. 8)
-    let kin = Kinematics::at(robot, &state.q);
-    let measured = kin.relative_pose();
+    kinematics.update(robot, &state.q);
+    let measured = kinematics.relative_pose();
     let error = measured.error_to(&desired);
 
     // desired relative rate over the period plus the per-step correction K1 e
@@ -92,33 +197,34 @@ pub fn command(model: &Model, state: &JointState, t: f64) -> Result<ControlStep,
 
     // null-space motion: follow the plan where the relative task leaves the joints free
     let arm = |d: usize| d != robot.rail;
-    let q_dot_null = match params.null_space {
-        NullSpace::TrackPlan => DVector::from_fn(n, |d, _| {
-            if arm(d) { target.q_dot[d] + params.null_space_gain * (target.q[d] - state.q[d]) } else { 0.0 }
-        }),
-        NullSpace::MinimumNorm => DVector::zeros(n),
-    };
+    for d in 0..n {
+        solver.q_dot_null[d] = match params.null_space {
+            NullSpace::TrackPlan if arm(d) => target.q_dot[d] + params.null_space_gain * (target.q[d] - state.q[d]),
+            _ => 0.0,
+        };
+    }
 
     // solve Eq. (10) over the arm joints, at the start or the predicted middle
     let jacobian_error = |source| ControlError::Jacobian { t, source };
-    let solve = |j_r: &rapier3d::na::Matrix6xX<f64>| -> Result<(DVector<f64>, f64), ControlError> {
-        let mut j = j_r.clone();
-        j.column_mut(robot.rail).fill(0.0);
-        let pinv = damped_pseudo_inverse(&j, params.damping).map_err(jacobian_error)?;
-        let primary = &pinv.matrix * task;
-        let projected = &q_dot_null - &pinv.matrix * (&j * &q_dot_null);
-        Ok((primary + projected, pinv.min_singular_value()))
-    };
-    let (mut rates, min_singular_value) = solve(&kin.relative_jacobian())?;
+    let min_singular_value = solver.solve(kinematics, robot.rail, params.damping, &task).map_err(jacobian_error)?;
+    let rates = &mut solver.rates;
     if params.law == ControlLaw::JointSpace {
         // joint-space tracking instead: the plan's rate over the period plus a position loop
-        rates = DVector::from_fn(n, |d, _| {
-            if arm(d) { (next.q[d] - target.q[d]) / dt + params.joint_gain * (target.q[d] - state.q[d]) } else { 0.0 }
-        });
+        for d in 0..n {
+            rates[d] = if arm(d) {
+                (next.q[d] - target.q[d]) / dt + params.joint_gain * (target.q[d] - state.q[d])
+            } else {
+                0.0
+            };
+        }
     } else if params.jacobian_at == JacobianAt::Midpoint {
-        let mid: Vec<f64> = (0..n).map(|d| state.q[d] + 0.5 * dt * rates[d]).collect();
-        rates = solve(&Kinematics::at(robot, &mid).relative_jacobian())?.0;
+        for (d, m) in mid.iter_mut().enumerate() {
+            *m = state.q[d] + 0.5 * dt * rates[d];
+        }
+        kinematics.update(robot, mid);
+        solver.solve(kinematics, robot.rail, params.damping, &task).map_err(jacobian_error)?;
     }
+    let rates = &solver.rates;
 
     // respect the velocity limits, keeping the direction
     let mut rate_scale: f64 = 1.0;
@@ -131,17 +237,18 @@ pub fn command(model: &Model, state: &JointState, t: f64) -> Result<ControlStep,
     if let Some(d) = (0..n).find(|&d| !rates[d].is_finite()) {
         return Err(ControlError::NonFinite { t, joint: robot.dofs[d].name.clone(), value: rates[d] });
     }
-    let mut q_dot: Vec<f64> = (0..n).map(|d| if arm(d) { rates[d] * rate_scale } else { 0.0 }).collect();
+    let q_dot = &mut step.command.q_dot;
+    for (d, v) in q_dot.iter_mut().enumerate() {
+        *v = if arm(d) { rates[d] * rate_scale } else { 0.0 };
+    }
     q_dot[robot.rail] = target.q_dot[robot.rail];
-    Ok(ControlStep {
-        command: Command { q_dot, rail_position: target.q[robot.rail] },
-        target,
-        desired,
-        measured,
-        error,
-        min_singular_value,
-        rate_scale,
-    })
+    step.command.rail_position = target.q[robot.rail];
+    step.desired = desired;
+    step.measured = measured;
+    step.error = error;
+    step.min_singular_value = min_singular_value;
+    step.rate_scale = rate_scale;
+    Ok(step)
 }
 
 #[cfg(test)]

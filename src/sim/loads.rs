@@ -16,7 +16,7 @@
 
 use rapier3d::na::Vector3;
 
-use crate::robot::Pose;
+use crate::robot::{JointValues, Pose};
 use crate::sim::cutter::{DrumLoad, RockAt, drum_load, specific_energy};
 use crate::sim::model::{Model, RockSetup};
 use crate::sim::plant::{Plant, pose_to_f64};
@@ -71,9 +71,9 @@ pub struct LoadSample {
     /// Left, right.
     pub heads: [HeadLoad; 2],
     /// Mean effort of each drive over the step, column order, N or N·m.
-    pub efforts: Vec<f64>,
+    pub efforts: JointValues,
     /// Largest |effort| / effort limit of each drive at a physics step of the control step.
-    pub utilisation: Vec<f64>,
+    pub utilisation: JointValues,
 }
 
 /// What overloaded.
@@ -351,7 +351,7 @@ impl Loads {
         let mut sample = LoadSample {
             heads: self.sums,
             efforts: self.effort_sums.iter().map(|e| e / n).collect(),
-            utilisation: self.utilisation.clone(),
+            utilisation: JointValues::from_slice(&self.utilisation),
         };
         for (arm, head) in sample.heads.iter_mut().enumerate() {
             for k in 0..3 {
@@ -551,8 +551,8 @@ pub fn timeseries_row(model: &Model, run: &crate::sim::Run, step: usize, out: &m
     use std::fmt::Write as _;
     let Some(loads) = &run.loads else { return };
     let empty = LoadSample {
-        efforts: vec![0.0; model.robot.ndofs()],
-        utilisation: vec![0.0; model.robot.ndofs()],
+        efforts: JointValues::from_elem(0.0, model.robot.ndofs()),
+        utilisation: JointValues::from_elem(0.0, model.robot.ndofs()),
         ..LoadSample::default()
     };
     let s = step.checked_sub(1).and_then(|k| loads.samples.get(k)).unwrap_or(&empty);

@@ -188,16 +188,25 @@ impl Plant {
 
     /// The measured joint state.
     pub fn read(&self) -> JointState {
+        let n = self.slots.len();
+        let mut state = JointState { t: 0.0, q: Vec::with_capacity(n), q_dot: Vec::with_capacity(n) };
+        self.read_into(&mut state);
+        state
+    }
+
+    /// The measured joint state into `state`, reusing its vectors: no allocation once
+    /// they have room for every column.
+    pub fn read_into(&self, state: &mut JointState) {
         let mb = self.multibody();
         let velocity = mb.generalized_velocity();
-        let mut q = Vec::with_capacity(self.slots.len());
-        let mut q_dot = Vec::with_capacity(self.slots.len());
+        state.t = self.t;
+        state.q.clear();
+        state.q_dot.clear();
         for slot in &self.slots {
             let link = mb.link(slot.link).expect("a link of this multibody");
-            q.push(link.joint().coords()[slot.axis as usize] as f64);
-            q_dot.push(velocity[slot.assembly] as f64);
+            state.q.push(link.joint().coords()[slot.axis as usize] as f64);
+            state.q_dot.push(velocity[slot.assembly] as f64);
         }
-        JointState { t: self.t, q, q_dot }
     }
 
     /// Sets the drives' targets, held until the next call.

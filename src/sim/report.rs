@@ -30,7 +30,7 @@ use crate::scenario::SectionShape;
 use crate::sim::Run;
 use crate::sim::laneway;
 use crate::sim::model::Model;
-use crate::sim::monitor::{Between, EventKind};
+use crate::sim::monitor::{Between, EventKind, Other};
 use crate::sim::summary::Summary;
 
 /// The replay viewer (three.js 0.187.0 and dacr's replay, minified; MIT), pasted into
@@ -349,10 +349,10 @@ pub fn replay(model: &Model, run: &Run) -> Replay {
         let mut out = Closest { points: Vec::new(), distance: Vec::new(), pair: Vec::new() };
         for s in &shown {
             let at = run.monitor.series.get(s.step).and_then(|c| c.closest[between as usize].as_ref());
-            let other = at.and_then(|c| match between {
-                Between::ArmWall if c.other == "rock" => Some(robot.links.len() + surfaces.len()),
-                Between::ArmWall => surfaces.iter().position(|s| s.name == c.other).map(|i| robot.links.len() + i),
-                _ => robot.link_index(&c.other),
+            let other = at.and_then(|c| match c.other {
+                Other::Surface("rock") => Some(robot.links.len() + surfaces.len()),
+                Other::Surface(name) => surfaces.iter().position(|s| s.name == name).map(|i| robot.links.len() + i),
+                Other::Link(link) => Some(link),
             });
             match (at, other) {
                 (Some(c), Some(other)) => {
@@ -969,7 +969,7 @@ mod tests {
                     assert!((arm_arm["distance"][k].as_f64().unwrap() - c.distance).abs() <= 0.5e-4 + 1e-12);
                     let pair = &arm_arm["pair"][k];
                     assert_eq!(names[pair[0].as_u64().unwrap() as usize], robot.links[c.link].name, "step {k}");
-                    assert_eq!(names[pair[1].as_u64().unwrap() as usize], c.other, "step {k}");
+                    assert_eq!(Other::Link(pair[1].as_u64().unwrap() as usize), c.other, "step {k}");
                     let points = numbers(&arm_arm["points"]);
                     let want: Vec<f64> = c.point.iter().chain(&c.other_point).copied().collect();
                     for i in 0..6 {
@@ -1044,7 +1044,7 @@ mod tests {
                 let pair = &arm_wall["pair"][k];
                 let j = pair[1].as_u64().unwrap() as usize;
                 assert!(j >= links, "step {k}: a surface, after the links");
-                assert_eq!(names[j], c.other, "step {k}");
+                assert!(matches!(c.other, Other::Surface(name) if name == names[j]), "step {k}: {:?}", c.other);
                 seen += 1;
             }
         }

@@ -7,8 +7,9 @@
 //! physics measured. A failure (the physics diverging, the controller unable to
 //! solve) ends the run but keeps every sample taken so far.
 
+use crate::robot::JointValues;
 use crate::robot::kinematics::head_poses;
-use crate::sim::controller::{self, ControlStep};
+use crate::sim::controller::{self, ControlStep, ControllerState};
 use crate::sim::cutting::{Cutting, CuttingReport};
 use crate::sim::loads::{Loads, LoadsReport};
 use crate::sim::model::Model;
@@ -23,13 +24,13 @@ pub struct Sample {
     /// Time, s.
     pub t: f64,
     /// Measured joints, column order.
-    pub q: Vec<f64>,
+    pub q: JointValues,
     /// Measured joint rates.
-    pub q_dot: Vec<f64>,
+    pub q_dot: JointValues,
     /// Planned joints.
-    pub q_desired: Vec<f64>,
+    pub q_desired: JointValues,
     /// Commanded joint rates (held over the coming period).
-    pub q_dot_command: Vec<f64>,
+    pub q_dot_command: JointValues,
     /// X_Rd position, m (left head's frame).
     pub relative_desired: [f64; 3],
     /// X_R position, m.
@@ -130,16 +131,19 @@ impl State {
         if let (Some(cutting), Some(rock)) = (self.cutting.as_mut(), &model.rock) {
             cutting.cut(rock, &poses);
         }
+        // the controller's and the measurement's room, reused every control step
+        let mut controller = ControllerState::new(model);
+        let mut state = plant.read();
         for k in 0..model.control_steps {
             let t = k as f64 * model.control_period;
 
             // sample the plant; solve Eq. (10)
-            let state = plant.read();
-            let control = match controller::command(model, &state, t) {
+            plant.read_into(&mut state);
+            let control = match controller::command_into(model, &state, t, &mut controller) {
                 Ok(control) => control,
                 Err(e) => return Outcome::Failed { step: k, t, cause: e.to_string() },
             };
-            self.samples.push(sample(model, k, t, &state.q, &state.q_dot, &control));
+            self.samples.push(sample(model, k, t, &state.q, &state.q_dot, control));
 
             // hold the command for the physics steps; the rail follows its feed; check clearances
             plant.apply(&control.command);
@@ -197,10 +201,10 @@ fn sample(model: &Model, step: usize, t: f64, q: &[f64], q_dot: &[f64], c: &Cont
     Sample {
         step,
         t,
-        q: q.to_vec(),
-        q_dot: q_dot.to_vec(),
-        q_desired: c.target.q.clone(),
-        q_dot_command: c.command.q_dot.clone(),
+        q: JointValues::from_slice(q),
+        q_dot: JointValues::from_slice(q_dot),
+        q_desired: JointValues::from_slice(&c.target.q),
+        q_dot_command: JointValues::from_slice(&c.command.q_dot),
         relative_desired: v3(&c.desired.position),
         relative_measured: v3(&c.measured.position),
         error: std::array::from_fn(|i| c.error[i]),

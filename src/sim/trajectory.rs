@@ -20,6 +20,13 @@ pub struct JointTarget {
     pub q_dot: Vec<f64>,
 }
 
+impl JointTarget {
+    /// Zero joints and rates for `ndofs` columns (room for [`Reference::at_into`]).
+    pub fn zeros(ndofs: usize) -> JointTarget {
+        JointTarget { q: vec![0.0; ndofs], q_dot: vec![0.0; ndofs] }
+    }
+}
+
 /// Quintic blend s(u) = 10u³ − 15u⁴ + 6u⁵ and its derivative ds/du, for u in [0, 1].
 pub fn quintic(u: f64) -> (f64, f64) {
     let u = u.clamp(0.0, 1.0);
@@ -45,21 +52,27 @@ impl ArmPath {
         }
     }
 
-    /// Joint values and rates at path time `tau` (≥ 0).
-    fn at(&self, tau: f64) -> (Vec<f64>, Vec<f64>) {
+    /// Joint values and rates at path time `tau` (≥ 0), written into the columns `dofs`
+    /// of `q` and `q_dot` (the rates only where `moving`, else 0): no allocation.
+    fn write(&self, tau: f64, moving: bool, dofs: &[usize], q: &mut [f64], q_dot: &mut [f64]) {
+        let rate = |r: f64| if moving { r } else { 0.0 };
         match self {
             ArmPath::Quintic { times, points } => {
                 let last = times.len() - 1;
                 if tau >= times[last] {
-                    return (points[last].clone(), vec![0.0; points[last].len()]);
+                    for (&d, &v) in dofs.iter().zip(&points[last]) {
+                        q[d] = v;
+                        q_dot[d] = 0.0;
+                    }
+                    return;
                 }
                 let k = times.partition_point(|&t| t <= tau).clamp(1, last) - 1;
                 let span = times[k + 1] - times[k];
                 let (s, ds) = quintic((tau - times[k]) / span);
-                let (a, b) = (&points[k], &points[k + 1]);
-                let q = a.iter().zip(b).map(|(a, b)| a + (b - a) * s).collect();
-                let q_dot = a.iter().zip(b).map(|(a, b)| (b - a) * ds / span).collect();
-                (q, q_dot)
+                for ((&d, a), b) in dofs.iter().zip(&points[k]).zip(&points[k + 1]) {
+                    q[d] = a + (b - a) * s;
+                    q_dot[d] = rate((b - a) * ds / span);
+                }
             }
             ArmPath::Cartesian { curve, geometry, yaw_near } => {
                 // rates by central differences of the closed form (the curve is smooth
@@ -70,10 +83,12 @@ impl ArmPath {
                     let p = curve_point(curve, t);
                     geometry.solve(&rapier3d::na::Vector3::new(p[0], p[1], p[2]), 0.0, *yaw_near)
                 };
-                let q = solve(tau);
+                let at = solve(tau);
                 let (plus, minus) = (solve(tau + h), solve(tau - h));
-                let q_dot = (0..3).map(|i| (plus[i] - minus[i]) / (2.0 * h)).collect();
-                (q.to_vec(), q_dot)
+                for (i, &d) in dofs.iter().enumerate().take(3) {
+                    q[d] = at[i];
+                    q_dot[d] = rate((plus[i] - minus[i]) / (2.0 * h));
+                }
             }
         }
     }
@@ -167,19 +182,25 @@ impl Reference {
 
     /// The desired joints and rates at time `t` (s, ≥ 0).
     pub fn at(&self, t: f64) -> JointTarget {
-        let mut q = vec![0.0; self.ndofs];
-        let mut q_dot = vec![0.0; self.ndofs];
+        let mut target = JointTarget::zeros(self.ndofs);
+        self.at_into(t, &mut target);
+        target
+    }
+
+    /// [`Reference::at`] into `target` (one entry a column, every entry written): no
+    /// allocation.
+    pub fn at_into(&self, t: f64, target: &mut JointTarget) {
+        let JointTarget { q, q_dot } = target;
+        assert_eq!((q.len(), q_dot.len()), (self.ndofs, self.ndofs), "one value per column");
+        q.fill(0.0);
+        q_dot.fill(0.0);
         let rail = self.rail_start + self.rail_speed * t;
         q[self.rail] = rail;
         q_dot[self.rail] = self.rail_speed;
         for arm in Arm::BOTH {
             let plan = &self.arms[arm.index()];
             let tau = t - plan.start_offset;
-            let (values, rates) = plan.path.at(tau.max(0.0));
-            for ((&d, v), r) in plan.dofs.iter().zip(values).zip(rates) {
-                q[d] = v;
-                q_dot[d] = if tau > 0.0 { r } else { 0.0 };
-            }
+            plan.path.write(tau.max(0.0), tau > 0.0, &plan.dofs, q, q_dot);
         }
         if let Some(turn) = &self.virtual_link {
             let (angle, rate) = turn.at(rail - self.rail_start, self.rail_speed);
@@ -188,7 +209,6 @@ impl Reference {
                 q_dot[d] += sign * rate;
             }
         }
-        JointTarget { q, q_dot }
     }
 }
 

@@ -130,11 +130,20 @@ pub struct StepClosest {
     /// The (left-arm, or arm) link's index in `Robot::links`.
     pub link: usize,
     /// The other link, or the surface.
-    pub other: String,
+    pub other: Other,
     pub distance: f64,
     /// The closest points, root frame, m.
     pub point: [f64; 3],
     pub other_point: [f64; 3],
+}
+
+/// The other side of a pair, named without allocating (a control step's record).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Other {
+    /// A link: its index in `Robot::links`.
+    Link(usize),
+    /// A laneway surface (`floor`, `left_wall`, `right_wall`, `roof`, `arch`) or `rock`.
+    Surface(&'static str),
 }
 
 /// Everything the monitor found in a run.
@@ -694,7 +703,7 @@ impl Monitor {
             let closest = std::array::from_fn(|k| {
                 step_closest[k].map(|(p, pa, pb)| StepClosest {
                     link: self.pairs[p].a,
-                    other: self.other_name(p),
+                    other: self.other(p),
                     distance: step_min[k] as f64,
                     point: to_f64(pa),
                     other_point: to_f64(pb),
@@ -718,11 +727,18 @@ impl Monitor {
     }
 
     fn other_name(&self, p: usize) -> String {
+        match self.other(p) {
+            Other::Link(link) => self.link_names[link].clone(),
+            Other::Surface(name) => name.to_string(),
+        }
+    }
+
+    fn other(&self, p: usize) -> Other {
         let pair = &self.pairs[p];
         match pair.between {
-            Between::ArmArm | Between::ArmPlatform => self.link_names[pair.b].clone(),
-            Between::ArmWall if pair.b == ROCK => "rock".to_string(),
-            Between::ArmWall => self.surfaces[pair.b].name.to_string(),
+            Between::ArmArm | Between::ArmPlatform => Other::Link(pair.b),
+            Between::ArmWall if pair.b == ROCK => Other::Surface("rock"),
+            Between::ArmWall => Other::Surface(self.surfaces[pair.b].name),
         }
     }
 

@@ -32,6 +32,21 @@ fn stated_slowdown(text: &str) -> f64 {
         .unwrap_or(1.0)
 }
 
+/// The damping of the controller's pseudo-inverse a scenario file was written with.
+fn stated_damping(text: &str) -> f64 {
+    text.lines()
+        .find_map(|l| l.trim().strip_prefix("damping: "))
+        .map(|v| v.trim_end_matches(',').parse().unwrap())
+        .unwrap()
+}
+
+/// The default scenario, its controller's damping set to `damping`.
+fn base_damped(damping: f64) -> dacr::scenario::ScenarioFile {
+    let mut base = Scenario::from_ron_str("()", Path::new("plan.ron"), &[]).unwrap();
+    base.scenario.controller.damping = damping;
+    base
+}
+
 /// The 5.2 x 4 m plan without loads, as tests/fixtures/plans holds it.
 const NO_LOADS_5P2X4: &str = common::PLAN_NO_LOADS;
 
@@ -79,7 +94,12 @@ fn the_large_section_scenarios_are_what_the_planner_writes_with_and_without_load
     let first = (feed.slowdown * 100.0).ceil() / 100.0;
     let tried: Vec<f64> = dacr::plan::SLOWDOWNS.iter().map(|k| (first * k * 100.0).round() / 100.0).collect();
     assert!(tried.contains(&slowdown), "{slowdown} is none of {tried:?}");
-    let loaded = plan(&base, &robot, &PlanSpec { slowdown, ..PlanSpec::section(5.2, 4.0) }, &target).unwrap();
+    // the damping its check run chose: the default, or the one for a controller the loads
+    // threw off (dacr::plan::DAMPING_UNDER_LOAD)
+    let damping = stated_damping(&shipped);
+    assert!([base.scenario.controller.damping, dacr::plan::DAMPING_UNDER_LOAD].contains(&damping), "{damping}");
+    let loaded =
+        plan(&base_damped(damping), &robot, &PlanSpec { slowdown, ..PlanSpec::section(5.2, 4.0) }, &target).unwrap();
     assert!(
         loaded.scenario_text == shipped,
         "regenerate with: dacr plan --section 5.2x4 --out scenarios/plan_5p2x4.ron --force"
@@ -317,18 +337,20 @@ fn a_plan_that_holds_at_full_speed_is_written_as_planned() {
 
 #[test]
 fn the_shipped_arched_scenarios_are_what_the_planner_writes() {
-    // as planned with the slowdown their check run chose, which each file's header states,
-    // without the loads (with them an arched plan is refused, docs/plan.md; `dacr plan
-    // --no-loads` itself, check and all, is held to plan_5p2x4_arch1p5.ron in tests/cli_plan.rs)
+    // as planned with the slowdown and damping their check run chose (the header states the
+    // slowdown, the controller the damping), with the loads and without them (`dacr plan
+    // --no-loads` itself, check and all, is held to the 5.2 x 4 m one in tests/cli_plan.rs)
     for (width, height, rise, file, loads) in [
-        (5.0, 3.5, 2.5, "scenarios/plan_5x3p5_arch2p5.ron", false),
-        (5.2, 4.0, 1.5, "scenarios/plan_5p2x4_arch1p5.ron", false),
+        (5.0, 3.5, 2.5, "scenarios/plan_5x3p5_arch2p5.ron", true),
+        (5.2, 4.0, 1.5, "scenarios/plan_5p2x4_arch1p5.ron", true),
+        (5.0, 3.5, 2.5, "tests/fixtures/plans/plan_5x3p5_arch2p5_no_loads.ron", false),
+        (5.2, 4.0, 1.5, "tests/fixtures/plans/plan_5p2x4_arch1p5_no_loads.ron", false),
     ] {
         let target = repo_path(file);
         let shipped = std::fs::read_to_string(&target).unwrap();
         let slowdown = stated_slowdown(&shipped);
         assert!(shipped.contains(&format!("\n    loads: {loads},")), "{file}");
-        let base = Scenario::from_ron_str("()", Path::new("plan.ron"), &[]).unwrap();
+        let base = base_damped(stated_damping(&shipped));
         let robot = scenario_robot(&base).unwrap();
         let spec = PlanSpec { arch_rise: rise, slowdown, loads, ..PlanSpec::section(width, height) };
         let plan = plan(&base, &robot, &spec, &target).unwrap();

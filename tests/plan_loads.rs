@@ -7,7 +7,7 @@ mod common;
 use std::path::Path;
 
 use common::{repo_path, run_and_summarise, scenario_model};
-use dacr::plan::{Fault, PlanSpec, SLOWDOWNS, checked, feed_limit, plan, verify};
+use dacr::plan::{DAMPING_UNDER_LOAD, Fault, PlanSpec, SLOWDOWNS, checked, feed_limit, plan, verify};
 use dacr::scenario::Scenario;
 use dacr::sim::model::Model;
 use dacr::workspace::scenario_robot;
@@ -98,7 +98,19 @@ fn a_plan_is_slowed_from_the_drives_feed_until_its_loads_hold() {
     // the runs before the written one were faster and failed on what time mends (a
     // collision only beside an overload, of heads the loads threw off their paths)
     assert!(!checked.attempts.is_empty(), "the drives' feed alone does not hold the yaws");
-    for (k, attempt) in checked.attempts.iter().enumerate() {
+    // each run slower than the last, except the one after the controller first lost its
+    // path: the same timing again, its pseudo-inverse damped (and from then on)
+    let (mut k, mut damping) = (0, base.scenario.controller.damping);
+    for (n, attempt) in checked.attempts.iter().enumerate() {
+        let retried = n > 0 && attempt.damping != checked.attempts[n - 1].damping;
+        if n > 0 && !retried {
+            k += 1;
+        }
+        assert_eq!(attempt.damping, damping, "{attempt}");
+        let lost = attempt.faults.iter().any(|f| matches!(f, Fault::Tracking { .. }));
+        if lost {
+            damping = damping.max(DAMPING_UNDER_LOAD);
+        }
         assert_eq!(attempt.slowdown, (first * SLOWDOWNS[k] * 100.0).round() / 100.0, "{attempt}");
         assert!(attempt.faults.iter().any(Fault::mended_by_time), "{attempt}");
         let overloaded = attempt.faults.iter().any(|f| matches!(f, Fault::Overload { .. }));
@@ -107,8 +119,13 @@ fn a_plan_is_slowed_from_the_drives_feed_until_its_loads_hold() {
         }
     }
     let slowdown = checked.plan.spec.slowdown;
-    let factor = SLOWDOWNS[checked.attempts.len()];
+    let retried = checked.attempts.last().is_some_and(|a| a.damping != damping);
+    let factor = SLOWDOWNS[if retried { k } else { k + 1 }];
     assert_eq!(slowdown, (first * factor * 100.0).round() / 100.0);
+    assert!(
+        checked.plan.scenario_text.contains(&format!("\n        damping: {damping:?},")),
+        "written with damping {damping}"
+    );
     // the written plan has its loads on, and its run (at the check's step) overloaded nothing
     assert!(checked.plan.scenario_text.contains("\n    loads: true,"));
     assert!(checked.plan.scenario_text.contains(&format!("slowed {slowdown}x")));
@@ -116,6 +133,35 @@ fn a_plan_is_slowed_from_the_drives_feed_until_its_loads_hold() {
     let loads = checked.verdict.summary.loads.as_ref().expect("a loaded run");
     assert_eq!(loads.overload_count, 0);
     assert!(loads.joints.values().all(|j| j.peak_utilisation < 1.0));
+}
+
+#[test]
+fn the_shipped_arched_plans_cut_their_sections_in_coal_at_the_damping_their_check_chose() {
+    // at the default damping the loads threw the controller off near a singular J_R (on
+    // 5.2 x 4 m the right head crossing the floor pass's middle as the left comes down its
+    // wall): the plans were damped (dacr::plan::DAMPING_UNDER_LOAD) and hold with it
+    for file in ["plan_5p2x4_arch1p5.ron", "plan_5x3p5_arch2p5.ron"] {
+        shipped_arched_plan_holds(file);
+    }
+}
+
+fn shipped_arched_plan_holds(file: &str) {
+    let model = scenario_model(file, &[]);
+    assert!(model.scenario.loads);
+    assert_eq!(model.controller.damping, DAMPING_UNDER_LOAD);
+    let (run, summary) = run_and_summarise(&model);
+    assert_eq!(run.outcome, dacr::sim::Outcome::Completed);
+    assert_eq!(summary.collision_count, 0, "{:?}", summary.first_collision);
+    assert!(summary.max_relative_error_after_step_100_m.is_some_and(|e| e <= 0.02), "{file}: {summary:?}");
+    let loads = summary.loads.as_ref().unwrap();
+    assert_eq!(loads.overload_count, 0, "{file}: {loads:?}");
+    for (joint, j) in &loads.joints {
+        assert!(j.peak_effort < j.effort_limit, "{file}, {joint}: {j:?}");
+    }
+    // the section is cut: no underbreak beyond a round head's corner, r (1 − 1/√2), plus a cell
+    let cut = summary.cutting.unwrap();
+    assert!(cut.underbreak_max_m <= 0.5 * (1.0 - 0.5f64.sqrt()) + 0.02, "{file}: {cut:?}");
+    assert!(cut.underbreak_area_m2 < 0.01 * cut.design_area_m2, "{file}: {cut:?}");
 }
 
 #[test]

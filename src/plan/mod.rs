@@ -219,6 +219,15 @@ pub struct Plan {
 /// timing at which the heads' peak feed is the drives' ([`feed_limit`]).
 pub const SLOWDOWNS: [f64; 5] = [1.0, 1.25, 1.5, 2.0, 3.0];
 
+/// The damping λ of J_R⁺ (Eq. 10) a loaded plan is run with once the loads throw the
+/// controller off its path. Planned cycles pass near J_R's singular configurations (on the
+/// 5.2 x 4 m arched plan, the right head crossing the middle of the floor pass while the
+/// left comes down its wall: σ_min below 0.002); there the default 0.05 lets the
+/// pseudo-inverse answer the loads' small push with large joint rates, which drove the left
+/// pitch into its limit and the heads 0.9 m off their relative path. At 0.2 the same cycle
+/// holds within 1.4 mm.
+pub const DAMPING_UNDER_LOAD: f64 = 0.2;
+
 /// The slowest timing a plan may have: 300 times the arms' fastest.
 pub const MAX_SLOWDOWN: f64 = 300.0;
 
@@ -243,6 +252,8 @@ pub struct Attempt {
     pub pass_margin: f64,
     /// The physics step it was run at, s.
     pub physics_step: f64,
+    /// The damping λ of the controller's pseudo-inverse.
+    pub damping: f64,
     pub faults: Vec<Fault>,
 }
 
@@ -251,10 +262,11 @@ impl std::fmt::Display for Attempt {
         let faults: Vec<String> = self.faults.iter().map(|x| x.to_string()).collect();
         write!(
             f,
-            "slowdown {} and pass margin {} (at a {} s physics step): {}",
+            "slowdown {} and pass margin {} (at a {} s physics step, damping {}): {}",
             self.slowdown,
             self.pass_margin,
             self.physics_step,
+            self.damping,
             faults.join("; ")
         )
     }
@@ -296,11 +308,21 @@ pub fn checked_reporting(
     let mut attempts: Vec<Attempt> = Vec::new();
     let mut advice = String::new();
     let (mut from, mut passes, mut underbreak) = (0, None, None);
+    // the pseudo-inverse's damping, raised for good once the loads throw the controller off
+    let mut damping = base.scenario.controller.damping;
+    let damped_base = |damping: f64| {
+        let mut file = base.clone();
+        file.scenario.controller.damping = damping;
+        file
+    };
     'margins: for (m, &pass_margin) in margins.iter().enumerate() {
         // a plan slowed for the controller stays slowed with denser passes
-        for (k, factor) in SLOWDOWNS.into_iter().enumerate().skip(from) {
-            let first_of_margin = k == from;
+        let mut k = from;
+        while k < SLOWDOWNS.len() {
+            let factor = SLOWDOWNS[k];
+            let first_of_margin = k == from && attempts.last().is_none_or(|a| a.damping == damping);
             from = k;
+            k += 1;
             // whole hundredths, so the file says what was run
             let slowdown = ((first * factor) * 100.0).round() / 100.0;
             if slowdown > MAX_SLOWDOWN && !attempts.is_empty() {
@@ -308,6 +330,7 @@ pub fn checked_reporting(
                 break 'margins;
             }
             let spec = PlanSpec { pass_margin, slowdown: slowdown.min(MAX_SLOWDOWN), ..spec.clone() };
+            let base = &damped_base(damping);
             let plan = match plan(base, robot, &spec, target) {
                 Err(PlanError::RailTooShort { .. }) if !attempts.is_empty() => {
                     advice = "; the cycle with denser passes outruns the rail".into();
@@ -328,7 +351,7 @@ pub fn checked_reporting(
             let mut run = |fine: bool| {
                 let step = if fine { file_step.min(CHECK_PHYSICS_STEP) } else { file_step };
                 progress(&format!(
-                    "running the plan slowed {slowdown}x, pass margin {pass_margin}: {seconds} at a {step} s physics step"
+                    "running the plan slowed {slowdown}x, pass margin {pass_margin}, damping {damping}: {seconds} at a {step} s physics step"
                 ));
                 verify_at(&plan.scenario_text, target, r, spacing, fine)
             };
@@ -342,8 +365,16 @@ pub fn checked_reporting(
             }
             let faults = verdict.faults.clone();
             let physics_step = verdict.summary.physics_step_s;
-            attempts.push(Attempt { slowdown: spec.slowdown, pass_margin, physics_step, faults });
+            attempts.push(Attempt { slowdown: spec.slowdown, pass_margin, physics_step, damping, faults });
             let faults = &attempts.last().expect("just pushed").faults;
+            // the loads threw the controller off its path: the same timing with a pseudo-
+            // inverse damped enough not to chase J_R's near-singular directions
+            let lost = faults.iter().any(|f| matches!(f, Fault::Tracking { .. }));
+            if spec.loads && lost && damping < DAMPING_UNDER_LOAD {
+                damping = DAMPING_UNDER_LOAD;
+                k -= 1;
+                continue;
+            }
             if faults.iter().any(|f| matches!(f, Fault::Failed { .. })) {
                 advice = "; a run that fails is not mended by time or passes".into();
                 break 'margins;

@@ -72,6 +72,10 @@ impl ArchFacets {
         for pair in triangles.chunks_exact(2) {
             let [a, b] = [pair[0], pair[1]];
             let mut normal = a.normal()?;
+            // a facet along the laneway: the section is the same along x
+            if normal.x.abs() > 1e-4 {
+                return None;
+            }
             let centre = (a.a + a.b + a.c) / 3.0;
             if normal.dot(centre - Vector::new(centre.x, axis.0, axis.1)) < 0.0 {
                 normal = -normal;
@@ -415,5 +419,14 @@ mod tests {
         assert!(ArchFacets::new(&odd, (0.0, 0.0)).is_none(), "one triangle");
         let bent = TriMesh::new(vertices, vec![[0, 1, 2], [0, 1, 3]]).unwrap();
         assert!(ArchFacets::new(&bent, (0.0, 0.0)).is_none(), "two triangles at right angles");
+        // a planar pair leaning along x: the section would change along the laneway
+        let leaning = vec![
+            Vector::new(-20.0, 0.0, 1.0),
+            Vector::new(20.0, 0.0, 3.0),
+            Vector::new(-20.0, 1.0, 1.0),
+            Vector::new(20.0, 1.0, 3.0),
+        ];
+        let leaning = TriMesh::new(leaning, vec![[0, 2, 1], [1, 2, 3]]).unwrap();
+        assert!(ArchFacets::new(&leaning, (0.5, 0.0)).is_none(), "a facet leaning along x");
     }
 }

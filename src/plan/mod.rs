@@ -26,8 +26,9 @@
 //! - **Checked by running** ([`checked`]): the scenario is run before it is written,
 //!   with the cutting loads on unless `PlanSpec::loads` is off; a plan the controller
 //!   cannot follow or whose loads overload a drive or a joint is slowed, rail and all
-//!   (with the loads, from the drives' feed speed: [`feed_limit`]), one that leaves
-//!   underbreak gets denser passes, one that collides is refused (see [`verify`]).
+//!   (with the loads, from the drives' feed speed: [`feed_limit`]; one the loads throw
+//!   off its path is first run again with J_R⁺ damped, [`DAMPING_UNDER_LOAD`]), one that
+//!   leaves underbreak gets denser passes, one that collides is refused (see [`verify`]).
 //! - **Joints**: each segment split into pieces of at most `via_spacing` along the
 //!   face, each point solved by the arm's closed-form inverse kinematics; each
 //!   segment lasts 1.875 × (largest joint move / its velocity limit), the quintic's
@@ -283,7 +284,9 @@ impl std::fmt::Display for Attempt {
 /// With the loads on, each candidate runs first at the file's own physics step (10 ms by
 /// default), and one that holds there again at the check's ([`CHECK_PHYSICS_STEP`]): an
 /// overloaded or lagging cycle is slowed on the cheaper run's word, the written one holds
-/// at the check's step.
+/// at the check's step. A loaded run that loses its path is first run again at the same
+/// timing with the pseudo-inverse damped to [`DAMPING_UNDER_LOAD`], which every later run
+/// and the written file keep.
 pub fn checked(base: &ScenarioFile, robot: &Robot, spec: &PlanSpec, target: &Path) -> Result<Checked, PlanError> {
     checked_reporting(base, robot, spec, target, &mut |_| {})
 }

@@ -35,11 +35,11 @@ fn a_rectangular_and_an_arched_plan_of_one_size_get_files_of_their_own() {
     let rectangular = std::fs::read_to_string(folder.join("plan_5p2x4.ron")).unwrap();
     assert!(rectangular.contains("rectangular section"), "the rectangular plan was not overwritten by the arched one");
     // what the command writes, checked by its run, is the plan the repository keeps (without
-    // the loads: with them a check takes minutes; tests/plan.rs holds the shipped loaded
-    // plans to the planner, tests/plan_loads.rs runs them)
+    // the loads: with them a check takes minutes; tests/plan.rs holds the loaded plans
+    // to the planner, tests/plan_loads.rs runs them)
     for (file, kept) in [
         ("plan_5p2x4.ron", "tests/fixtures/plans/plan_5p2x4_no_loads.ron"),
-        ("plan_5p2x4_arch1p5.ron", "tests/fixtures/plans/plan_5p2x4_arch1p5_no_loads.ron"),
+        ("plan_5p2x4_arch1p5.ron", "scenarios/plan_5p2x4_arch1p5.ron"),
     ] {
         let kept = std::fs::read_to_string(common::repo_path(kept)).unwrap();
         let written = std::fs::read_to_string(folder.join(file)).unwrap();

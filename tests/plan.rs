@@ -338,13 +338,14 @@ fn a_plan_that_holds_at_full_speed_is_written_as_planned() {
 #[test]
 fn the_shipped_arched_scenarios_are_what_the_planner_writes() {
     // as planned with the slowdown and damping their check run chose (the header states the
-    // slowdown, the controller the damping), with the loads and without them (`dacr plan
-    // --no-loads` itself, check and all, is held to the 5.2 x 4 m one in tests/cli_plan.rs)
+    // slowdown, the controller the damping): the shipped ones without the loads (`dacr plan
+    // --no-loads` itself, check and all, is held to the 5.2 x 4 m one in tests/cli_plan.rs),
+    // the ones timed for the loads kept in tests/fixtures/plans (a run takes 33-37 s)
     for (width, height, rise, file, loads) in [
-        (5.0, 3.5, 2.5, "scenarios/plan_5x3p5_arch2p5.ron", true),
-        (5.2, 4.0, 1.5, "scenarios/plan_5p2x4_arch1p5.ron", true),
-        (5.0, 3.5, 2.5, "tests/fixtures/plans/plan_5x3p5_arch2p5_no_loads.ron", false),
-        (5.2, 4.0, 1.5, "tests/fixtures/plans/plan_5p2x4_arch1p5_no_loads.ron", false),
+        (5.0, 3.5, 2.5, "scenarios/plan_5x3p5_arch2p5.ron", false),
+        (5.2, 4.0, 1.5, "scenarios/plan_5p2x4_arch1p5.ron", false),
+        (5.0, 3.5, 2.5, "tests/fixtures/plans/plan_5x3p5_arch2p5_loads.ron", true),
+        (5.2, 4.0, 1.5, "tests/fixtures/plans/plan_5p2x4_arch1p5_loads.ron", true),
     ] {
         let target = repo_path(file);
         let shipped = std::fs::read_to_string(&target).unwrap();

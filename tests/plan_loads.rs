@@ -136,17 +136,19 @@ fn a_plan_is_slowed_from_the_drives_feed_until_its_loads_hold() {
 }
 
 #[test]
-fn the_shipped_arched_plans_cut_their_sections_in_coal_at_the_damping_their_check_chose() {
+fn the_arched_plans_timed_for_the_loads_cut_their_sections_in_coal_at_the_damping_their_check_chose() {
     // at the default damping the loads threw the controller off near a singular J_R (on
     // 5.2 x 4 m the right head crossing the floor pass's middle as the left comes down its
     // wall): the plans were damped (dacr::plan::DAMPING_UNDER_LOAD) and hold with it
-    for file in ["plan_5p2x4_arch1p5.ron", "plan_5x3p5_arch2p5.ron"] {
-        shipped_arched_plan_holds(file);
+    // (kept in tests/fixtures/plans: each run takes 33-37 s, too long for a shipped example)
+    for file in ["plan_5p2x4_arch1p5_loads.ron", "plan_5x3p5_arch2p5_loads.ron"] {
+        arched_plan_holds(file);
     }
 }
 
-fn shipped_arched_plan_holds(file: &str) {
-    let model = scenario_model(file, &[]);
+fn arched_plan_holds(file: &str) {
+    let path = repo_path(&format!("tests/fixtures/plans/{file}"));
+    let model = Model::build(&Scenario::load(&path, &[]).unwrap()).unwrap();
     assert!(model.scenario.loads);
     assert_eq!(model.controller.damping, DAMPING_UNDER_LOAD);
     let (run, summary) = run_and_summarise(&model);

@@ -6,8 +6,6 @@ mod common;
 use std::f64::consts::FRAC_PI_2;
 
 use common::{dacr, repo_path, run_and_summarise, scenario_model, scratch};
-use dacr::scenario::Scenario;
-use dacr::sim::model::Model;
 use dacr::sim::monitor::{Between, EventKind};
 
 /// The tube behind the drum starts 0.5 m behind the head centre on the boom axis
@@ -174,13 +172,9 @@ fn fail_on_underbreak_fails_a_run_leaving_rock_in_the_section_beyond_the_toleran
 }
 
 #[test]
-fn the_arched_plan_without_loads_cuts_its_section_without_touching_its_laneway() {
-    // at the 2.5 ms physics step the plan's check ran at (converged; 10 ms reads |e_p| low);
-    // the arms' fastest timing, as `--no-loads` plans it (the shipped plan is that cycle
-    // timed for the loads, run in tests/plan_loads.rs)
-    let file = repo_path("tests/fixtures/plans/plan_5x3p5_arch2p5_no_loads.ron");
-    let file = Scenario::load(&file, &["physics_step=0.0025".to_string()]).unwrap();
-    let model = Model::build(&file).unwrap();
+fn the_shipped_arched_plan_cuts_its_section_without_touching_its_laneway() {
+    // at the 2.5 ms physics step the plan's check ran at (converged; 10 ms reads |e_p| low)
+    let model = scenario_model("plan_5x3p5_arch2p5.ron", &["physics_step=0.0025"]);
     let (_, summary) = run_and_summarise(&model);
     assert_eq!(summary.collision_count, 0, "{:?}", summary.first_collision);
     assert!(summary.convergence_step.is_some_and(|k| k <= 100));

@@ -36,6 +36,16 @@ impl Bound {
         }
     }
 
+    /// A lower bound on the distance from the point `p`, inside the laneway, to the surface:
+    /// the clearance, and for an arch also the height to its foot (no point of the arch is
+    /// below the wall tops).
+    pub fn distance_bound(&self, p: Vector) -> f32 {
+        match *self {
+            Bound::Arch { z_min, .. } => self.clearance(p).max(z_min - p.z),
+            _ => self.clearance(p),
+        }
+    }
+
     /// Whether the point `p` is in the rock.
     pub fn contains(&self, p: Vector) -> bool {
         match *self {
@@ -132,6 +142,21 @@ pub fn start_intrusion(
     None
 }
 
+/// The arch of an arched laneway `width` wide with its floor at 0, its wall tops at
+/// `wall_height` and its crown `rise` above them (for tests).
+#[cfg(test)]
+pub(crate) fn arch_of(width: f64, wall_height: f64, rise: f64) -> Surface {
+    let spec = LanewaySpec {
+        shape: SectionShape::Arched,
+        width,
+        wall_height,
+        arch_rise: rise,
+        floor: 0.0,
+        ..LanewaySpec::default()
+    };
+    surfaces(&spec).into_iter().find(|s| s.name == "arch").expect("an arched section has an arch")
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -152,19 +177,38 @@ mod tests {
 
     #[test]
     fn an_arch_passes_through_both_wall_tops_and_rises_in_the_middle() {
-        let spec = LanewaySpec {
-            shape: SectionShape::Arched,
-            width: 6.0,
-            wall_height: 3.0,
-            arch_rise: 1.5,
-            floor: 0.0,
-            ..LanewaySpec::default()
-        };
-        let arch = surfaces(&spec).into_iter().find(|s| s.name == "arch").unwrap();
+        let arch = arch_of(6.0, 3.0, 1.5);
         for p in [Vector::new(0.0, 3.0, 3.0), Vector::new(0.0, -3.0, 3.0), Vector::new(5.0, 0.0, 4.5)] {
             assert!(arch.bound.clearance(p).abs() < 1e-5, "{p:?} is {} from the arch", arch.bound.clearance(p));
         }
         assert!(arch.bound.contains(Vector::new(0.0, 0.0, 4.6)));
         assert!(!arch.bound.contains(Vector::new(0.0, 2.9, 3.1)));
+    }
+
+    #[test]
+    fn the_distance_bound_of_an_arch_is_below_the_distance_to_its_mesh_and_near_it_low_down() {
+        let arch = arch_of(5.2, 2.5, 1.5);
+        // the circle passes through the mesh's vertices: its facets lie inside it by up to
+        // the sagitta of one facet's angle
+        let Bound::Arch { radius, .. } = arch.bound else { panic!("an arch") };
+        let facet_angle = 2.0 * (2.6 / radius).asin() / ARCH_FACETS as f32;
+        let sagitta = radius * (1.0 - (facet_angle / 2.0).cos());
+        let mut rng = crate::io::random::Xoshiro256PlusPlus::for_chunk(11, 0, 0);
+        let mut u = || rng.next_f64() as f32;
+        for k in 0..2000 {
+            // points across the section, from the floor to the arch's crown
+            let p = Vector::new(10.0 * u() - 5.0, 5.0 * u() - 2.5, 4.0 * u());
+            if arch.bound.contains(p) {
+                continue;
+            }
+            let distance = arch.shape.distance_to_point(&arch.pose, p, false);
+            let bound = arch.bound.distance_bound(p);
+            assert!(bound <= distance + sagitta + 1e-6, "point {k} at {p:?}: bound {bound} beyond {distance}");
+            // low down beside a wall the height is the better bound: the circle's clearance
+            // there is at most 3.0 − 2.0 (radius 3.0, centre 1.0 m up)
+            if p.z < 1.0 && p.y.abs() > 2.0 {
+                assert!(bound > arch.bound.clearance(p) + 0.4, "point {k} at {p:?}");
+            }
+        }
     }
 }

@@ -6,9 +6,15 @@
 //! query's prediction or margin, and the monitor's queries reach far (1e4 m): all 512
 //! triangles for a contact. Here each facet's plane bounds the shape's distance to the
 //! facet from below, o − h_S(u) (u the facet's unit normal into the rock, o its offset,
-//! h_S the shape's support function), sharpened by the gap along the facet's tangent;
-//! the facets are visited from the smallest bound up, each with parry's query on its two
-//! triangles, until no bound is below the best distance found.
+//! h_S the shape's support function). The section is the same along x, so the answer
+//! is planar: a facet whose support point has its foot on the facet is that far from the
+//! shape, and one whose foot falls beyond an end is nearest the shape at that end's edge,
+//! whose distance a planar GJK on the support map finds ([`ArchFacets::nearest`]; boxes
+//! and drums in closed form). The least of these is the distance, to within
+//! [`CERTAINTY`], once no facet's bound is below it. Where the bounds cannot certify it,
+//! they are sharpened by the gap along each facet's tangent and the facets are visited
+//! from the smallest bound up, each with parry's query on its two triangles, until no
+//! bound is below the best distance found.
 //!
 //! The section is the same all along x, so a facet is queried as a strip [`STRIP`] long
 //! centred on the shape: parry's GJK in single precision on the mesh's 400 m triangles
@@ -38,8 +44,21 @@ struct Facet {
     /// Unit tangent across the laneway (normal × x), and the facet's extent along it.
     tangent: Vector,
     span: (f32, f32),
+    /// The facet's edges along x at its two ends (`span.0`, `span.1`), as (y, z).
+    ends: [[f32; 2]; 2],
     triangles: [Triangle; 2],
 }
+
+/// Room for one query's facet bounds and support points, kept between queries.
+#[derive(Clone, Debug, Default)]
+pub struct Scratch {
+    bounds: Vec<f32>,
+    points: Vec<Vector>,
+}
+
+/// How near the distance of [`ArchFacets::nearest`] is to the exact one, m: the bounds that
+/// certify it may fall short of it by this.
+pub const CERTAINTY: f32 = 1e-5;
 
 /// The arch mesh as facets, in the mesh's frame.
 #[derive(Clone, Debug, Default)]
@@ -90,11 +109,12 @@ impl ArchFacets {
             }
             let tangent = normal.cross(Vector::X).normalize();
             let along = corners.map(|p| tangent.dot(p));
-            let span = (
-                along.iter().copied().fold(f32::INFINITY, f32::min),
-                along.iter().copied().fold(f32::NEG_INFINITY, f32::max),
-            );
-            facets.push(Facet { normal, offset, tangent, span, triangles: [a, b] });
+            let (low, high) = (0..6).fold((0, 0), |(lo, hi), k| {
+                (if along[k] < along[lo] { k } else { lo }, if along[k] > along[hi] { k } else { hi })
+            });
+            let span = (along[low], along[high]);
+            let ends = [[corners[low].y, corners[low].z], [corners[high].y, corners[high].z]];
+            facets.push(Facet { normal, offset, tangent, span, ends, triangles: [a, b] });
         }
         Some(ArchFacets { facets, length })
     }
@@ -116,22 +136,70 @@ impl ArchFacets {
         Some((support, *mesh_pose * Pose::from_translation(Vector::new(centre, 0.0, 0.0))))
     }
 
-    /// Each facet's lower bound on the distance of `support` at `pose` (world frame = the
-    /// mesh's frame moved by `mesh_pose`), in `bounds`; false if the shape comes within
-    /// [`SLACK`] of a facet's plane.
-    fn bounds(&self, mesh_pose: &Pose, support: &dyn SupportMap, pose: &Pose, bounds: &mut Vec<f32>) -> bool {
-        bounds.clear();
-        // the shape in the mesh's frame
-        let local = mesh_pose.inv_mul(pose);
+    /// Each facet's lower bound on the distance of the shape and the support point along
+    /// its normal, in `scratch`; false if the shape comes within [`SLACK`] of a facet's
+    /// plane.
+    fn bounds(&self, posed: &Posed, scratch: &mut Scratch) -> bool {
+        scratch.bounds.clear();
+        scratch.points.clear();
         for facet in &self.facets {
-            let reach = facet.normal.dot(support.support_point(&local, facet.normal));
-            let bound = facet.offset - reach - SLACK;
+            let point = posed.support(facet.normal);
+            let bound = facet.offset - facet.normal.dot(point) - SLACK;
             if bound <= 0.0 {
                 return false;
             }
-            bounds.push(bound);
+            scratch.bounds.push(bound);
+            scratch.points.push(point);
         }
-        true
+        !self.facets.is_empty()
+    }
+
+    /// The nearest points of the shape and the arch in the y–z plane (the section is the
+    /// same along x), from the support points of [`Self::bounds`]: (distance, on the mesh,
+    /// on the shape) in the mesh's frame, within [`CERTAINTY`] of the exact distance; `None`
+    /// where the bounds cannot certify it.
+    ///
+    /// Every facet lies in its plane, so a facet's plane distance bounds its distance from
+    /// below, and where the support point's foot on the plane lies on the facet the two are
+    /// equal. A facet whose foot falls beyond one of its ends is nearest the shape at that
+    /// end, unless the shape has a side parallel to the facet: its distance there is found
+    /// by [`point_distance`], and the direction found bounds the whole facet's distance
+    /// from below, side or not. The least of the distances is the answer when no facet's
+    /// bound is below it.
+    fn nearest(&self, posed: &Posed, scratch: &Scratch) -> Option<(f32, Vector, Vector)> {
+        let mut best = (f32::INFINITY, Vector::ZERO, Vector::ZERO);
+        let mut beyond = false;
+        for (facet, &point) in self.facets.iter().zip(&scratch.points) {
+            let across = facet.tangent.dot(point);
+            if across < facet.span.0 || across > facet.span.1 {
+                beyond = true;
+                continue;
+            }
+            let distance = facet.offset - facet.normal.dot(point);
+            if distance < best.0 {
+                best = (distance, point + facet.normal * distance, point);
+            }
+        }
+        if !beyond {
+            return Some(best);
+        }
+        let mut least_bound = f32::INFINITY;
+        for ((facet, &point), &bound) in self.facets.iter().zip(&scratch.points).zip(&scratch.bounds) {
+            let across = facet.tangent.dot(point);
+            if (facet.span.0..=facet.span.1).contains(&across) || bound + SLACK >= best.0 {
+                continue;
+            }
+            let end = facet.ends[usize::from(across > facet.span.1)];
+            let (distance, on_shape, u, reach) = point_distance(posed, end, point)?;
+            if distance < best.0 {
+                best = (distance, Vector::new(on_shape.x, end[0], end[1]), on_shape);
+            }
+            let facet_bound = (u[0] * facet.ends[0][0] + u[1] * facet.ends[0][1])
+                .min(u[0] * facet.ends[1][0] + u[1] * facet.ends[1][1])
+                - reach;
+            least_bound = least_bound.min(facet_bound);
+        }
+        (least_bound >= best.0 - CERTAINTY).then_some(best)
     }
 
     /// Visits the facets from the smallest bound up while `best` (the distance found so
@@ -172,15 +240,21 @@ impl ArchFacets {
         pose: &Pose,
         shape: &dyn Shape,
         prediction: f32,
-        bounds: &mut Vec<f32>,
+        scratch: &mut Scratch,
     ) -> Option<Option<Contact>> {
         let (support, strip) = self.strip_about(mesh_pose, pose, shape)?;
-        if !self.bounds(mesh_pose, support, pose, bounds) {
+        let local = mesh_pose.inv_mul(pose);
+        let posed = Posed::new(shape, support, local);
+        if !self.bounds(&posed, scratch) {
             return None;
         }
+        if let Some((distance, on_mesh, on_shape)) = self.nearest(&posed, scratch) {
+            let normal = mesh_pose.rotation * (on_mesh - on_shape).normalize_or_zero();
+            let contact = Contact::new(*mesh_pose * on_mesh, *mesh_pose * on_shape, -normal, normal, distance);
+            return Some((distance <= prediction).then_some(contact));
+        }
         let mut best: Option<Contact> = None;
-        let local = mesh_pose.inv_mul(pose);
-        self.visit(bounds, (support, &local), |triangle| {
+        self.visit(&mut scratch.bounds, (support, &local), |triangle| {
             match query::contact(&strip, triangle, pose, shape, prediction) {
                 Ok(Some(c)) => {
                     if best.is_none_or(|b| c.dist < b.dist) {
@@ -203,15 +277,23 @@ impl ArchFacets {
         pose: &Pose,
         shape: &dyn Shape,
         margin: f32,
-        bounds: &mut Vec<f32>,
+        scratch: &mut Scratch,
     ) -> Option<ClosestPoints> {
         let (support, strip) = self.strip_about(mesh_pose, pose, shape)?;
-        if !self.bounds(mesh_pose, support, pose, bounds) {
+        let local = mesh_pose.inv_mul(pose);
+        let posed = Posed::new(shape, support, local);
+        if !self.bounds(&posed, scratch) {
             return None;
         }
+        if let Some((distance, on_mesh, on_shape)) = self.nearest(&posed, scratch) {
+            return Some(if distance <= margin {
+                ClosestPoints::WithinMargin(*mesh_pose * on_mesh, *mesh_pose * on_shape)
+            } else {
+                ClosestPoints::Disjoint
+            });
+        }
         let mut best = (f32::INFINITY, ClosestPoints::Disjoint);
-        let local = mesh_pose.inv_mul(pose);
-        self.visit(bounds, (support, &local), |triangle| {
+        self.visit(&mut scratch.bounds, (support, &local), |triangle| {
             match query::closest_points(&strip, triangle, pose, shape, margin) {
                 Ok(ClosestPoints::WithinMargin(on_mesh, on_shape)) => {
                     let d = (on_shape - on_mesh).length();
@@ -227,6 +309,95 @@ impl ArchFacets {
     }
 }
 
+/// A shape's support map at its pose in the mesh's frame, in closed form for the link
+/// shapes (boxes and drums) and through parry for any other.
+enum Posed<'s> {
+    /// Centre, and the half extents along the box's axes as vectors.
+    Cuboid {
+        centre: Vector,
+        half: [Vector; 3],
+    },
+    /// Centre, unit axis, half height and radius.
+    Cylinder {
+        centre: Vector,
+        axis: Vector,
+        half_height: f32,
+        radius: f32,
+    },
+    Other(&'s dyn SupportMap, Pose),
+}
+
+impl<'s> Posed<'s> {
+    fn new(shape: &'s dyn Shape, support: &'s dyn SupportMap, local: Pose) -> Posed<'s> {
+        let (centre, rotation) = (local.translation, local.rotation);
+        if let Some(cuboid) = shape.as_cuboid() {
+            let h = cuboid.half_extents;
+            Posed::Cuboid {
+                centre,
+                half: [rotation * Vector::X * h.x, rotation * Vector::Y * h.y, rotation * Vector::Z * h.z],
+            }
+        } else if let Some(cylinder) = shape.as_cylinder() {
+            let axis = rotation * Vector::Y;
+            Posed::Cylinder { centre, axis, half_height: cylinder.half_height, radius: cylinder.radius }
+        } else {
+            Posed::Other(support, local)
+        }
+    }
+
+    /// The shape's point furthest along the unit vector `n`.
+    fn support(&self, n: Vector) -> Vector {
+        match self {
+            Posed::Cuboid { centre, half } => half.iter().fold(*centre, |p, &h| p + h * 1.0f32.copysign(n.dot(h))),
+            Posed::Cylinder { centre, axis, half_height, radius } => {
+                let along = n.dot(*axis);
+                let side = (n - *axis * along).normalize_or_zero();
+                *centre + *axis * half_height.copysign(along) + side * *radius
+            }
+            Posed::Other(support, local) => support.support_point(local, n),
+        }
+    }
+}
+
+/// The distance in the y–z plane from the shape (its support map posed) to the edge
+/// along x through `end` (y, z), by a planar GJK from the shape's point `start`:
+/// (distance, the shape's nearest point, the unit direction u from it to the edge in the
+/// y–z plane, the shape's reach h(u) along u). u·end − h(u) bounds the distance from below
+/// and is within [`CERTAINTY`] / 2 of it; `None` if that is not reached.
+fn point_distance(posed: &Posed, end: [f32; 2], start: Vector) -> Option<(f32, Vector, [f32; 2], f32)> {
+    let to_edge = |p: Vector| [end[0] - p.y, end[1] - p.z];
+    let squared = |d: [f32; 2]| d[0] * d[0] + d[1] * d[1];
+    // the simplex, one or two points of the shape, and its point nearest the edge
+    let (mut simplex, mut nearest) = ([start, start], start);
+    for _ in 0..32 {
+        let d = to_edge(nearest);
+        let length = squared(d).sqrt();
+        if length <= 0.0 {
+            return None;
+        }
+        let u = [d[0] / length, d[1] / length];
+        let point = posed.support(Vector::new(0.0, u[0], u[1]));
+        let reach = u[0] * point.y + u[1] * point.z;
+        if length - (u[0] * end[0] + u[1] * end[1] - reach) <= CERTAINTY / 2.0 {
+            return Some((length, nearest, u, reach));
+        }
+        // the new point with whichever of the simplex's points gives the nearer segment
+        let on = simplex.map(|a| nearest_on_segment(end, point, a));
+        let k = usize::from(squared(to_edge(on[1])) < squared(to_edge(on[0])));
+        (simplex, nearest) = ([point, simplex[k]], on[k]);
+    }
+    None
+}
+
+/// The point of the segment from `a` to `b` nearest, in the y–z plane, to `w` (y, z).
+fn nearest_on_segment(w: [f32; 2], a: Vector, b: Vector) -> Vector {
+    let (ab, aw) = ([b.y - a.y, b.z - a.z], [w[0] - a.y, w[1] - a.z]);
+    let length = ab[0] * ab[0] + ab[1] * ab[1];
+    if length <= 0.0 {
+        return a;
+    }
+    a + (b - a) * ((aw[0] * ab[0] + aw[1] * ab[1]) / length).clamp(0.0, 1.0)
+}
+
 #[cfg(test)]
 mod tests {
     use rapier3d::math::Rotation;
@@ -234,23 +405,19 @@ mod tests {
 
     use super::*;
     use crate::io::random::Xoshiro256PlusPlus;
-    use crate::scenario::{LanewaySpec, SectionShape};
     use crate::sim::laneway::{self, Bound};
 
     /// The arch of a 5.2 m wide laneway, 2.5 m to the wall tops, rising 1.5 m, and its facets.
     fn arch() -> (laneway::Surface, ArchFacets) {
-        let spec = LanewaySpec {
-            shape: SectionShape::Arched,
-            width: 5.2,
-            wall_height: 2.5,
-            arch_rise: 1.5,
-            floor: 0.0,
-            ..LanewaySpec::default()
-        };
-        let surface = laneway::surfaces(&spec).into_iter().find(|s| s.name == "arch").unwrap();
+        let surface = laneway::arch_of(5.2, 2.5, 1.5);
         let Bound::Arch { y, z, .. } = surface.bound else { panic!("an arch") };
         let facets = ArchFacets::new(surface.shape.as_trimesh().unwrap(), (y, z)).unwrap();
         (surface, facets)
+    }
+
+    /// A drum and a boom's box, as the links have them.
+    fn link_shapes() -> [Box<dyn Shape>; 2] {
+        [Box::new(Cylinder::new(0.5, 0.5)), Box::new(Cuboid::new(Vector::new(0.2, 0.9, 0.35)))]
     }
 
     /// The points of a shape (a cuboid's corners; a cylinder's rims, 720 points each, within
@@ -301,6 +468,15 @@ mod tests {
         out
     }
 
+    /// The arch's polyline in the y–z plane (the mesh's vertices at one end), across the section.
+    fn arc(surface: &laneway::Surface) -> Vec<[f64; 2]> {
+        let mesh = surface.shape.as_trimesh().unwrap();
+        let mut arc: Vec<[f64; 2]> =
+            mesh.vertices().iter().filter(|v| v.x < 0.0).map(|v| [v.y as f64, v.z as f64]).collect();
+        arc.sort_by(|a, b| a[0].total_cmp(&b[0]));
+        arc
+    }
+
     /// The distance from a point to a segment in the plane.
     fn to_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
         let (d, e) = ([b[0] - a[0], b[1] - a[1]], [p[0] - a[0], p[1] - a[1]]);
@@ -312,13 +488,9 @@ mod tests {
     /// arch's polyline (the mesh's vertices), for an outline clear of it: the least over
     /// the hull's corners to each facet and each facet's ends to the hull's edges.
     fn reference_distance(surface: &laneway::Surface, outline: Vec<[f64; 2]>) -> f64 {
-        let mesh = surface.shape.as_trimesh().unwrap();
-        let mut arc: Vec<[f64; 2]> =
-            mesh.vertices().iter().filter(|v| v.x < 0.0).map(|v| [v.y as f64, v.z as f64]).collect();
-        arc.sort_by(|a, b| a[0].total_cmp(&b[0]));
         let hull = hull(outline);
         let mut best = f64::INFINITY;
-        for facet in arc.windows(2) {
+        for facet in arc(surface).windows(2) {
             for (k, &corner) in hull.iter().enumerate() {
                 let next = hull[(k + 1) % hull.len()];
                 best = best.min(to_segment(corner, facet[0], facet[1]));
@@ -332,12 +504,8 @@ mod tests {
     /// (negative: inside all of them).
     fn reach_beyond_facet_lines(surface: &laneway::Surface, outline: &[[f64; 2]]) -> f64 {
         let Bound::Arch { y, z, .. } = surface.bound else { panic!("an arch") };
-        let mesh = surface.shape.as_trimesh().unwrap();
-        let mut arc: Vec<[f64; 2]> =
-            mesh.vertices().iter().filter(|v| v.x < 0.0).map(|v| [v.y as f64, v.z as f64]).collect();
-        arc.sort_by(|a, b| a[0].total_cmp(&b[0]));
         let mut reach = f64::NEG_INFINITY;
-        for facet in arc.windows(2) {
+        for facet in arc(surface).windows(2) {
             let (a, b) = (facet[0], facet[1]);
             let length = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt();
             let mut n = [(b[1] - a[1]) / length, -(b[0] - a[0]) / length];
@@ -355,10 +523,9 @@ mod tests {
     #[test]
     fn near_the_arch_the_facets_nearest_first_give_the_distance_to_the_whole_arch() {
         let (surface, facets) = arch();
-        let shapes: [Box<dyn Shape>; 2] =
-            [Box::new(Cylinder::new(0.5, 0.5)), Box::new(Cuboid::new(Vector::new(0.2, 0.9, 0.35)))];
+        let shapes = link_shapes();
         let mut rng = Xoshiro256PlusPlus::for_chunk(5, 0, 0);
-        let mut bounds = Vec::new();
+        let mut bounds = Scratch::default();
         let (mut answered, mut declined) = (0, 0);
         for call in 0..400 {
             let mut u = || rng.next_f64() as f32;
@@ -410,6 +577,56 @@ mod tests {
             }
         }
         assert!(answered > 150 && declined > 30, "both cases drawn: {answered} answered, {declined} declined");
+    }
+
+    #[test]
+    fn the_planar_answer_is_the_exact_distance_also_where_the_arch_is_nearest_at_a_wall_top() {
+        let (surface, facets) = arch();
+        let shapes = link_shapes();
+        let mut rng = Xoshiro256PlusPlus::for_chunk(7, 0, 0);
+        let mut scratch = Scratch::default();
+        let (mut answered, mut at_an_end, mut left) = (0, 0, 0);
+        for call in 0..600 {
+            let mut u = || rng.next_f64() as f32;
+            let shape = &*shapes[call % 2];
+            // centres from the floor to the crown: many nearest the arch at a wall top
+            let at = Vector::new(8.0 * u() - 4.0, 4.0 * u() - 2.0, 3.5 * u());
+            let turn = Rotation::from_scaled_axis(Vector::new(u() - 0.5, u() - 0.5, u() - 0.5) * 3.0);
+            let pose = Pose::from_parts(at, turn);
+            let local = surface.pose.inv_mul(&pose);
+            let posed = Posed::new(shape, shape.as_support_map().unwrap(), local);
+            if !facets.bounds(&posed, &mut scratch) {
+                continue;
+            }
+            let Some((distance, on_mesh, on_shape)) = facets.nearest(&posed, &scratch) else {
+                left += 1;
+                continue;
+            };
+            answered += 1;
+            // the exact planar distance in double precision; the cylinder's outline is within
+            // 5 µm of it, and the points are single precision
+            let reference = reference_distance(&surface, outline(shape, &pose));
+            assert!(
+                (distance as f64 - reference).abs() < CERTAINTY as f64 + 1e-5,
+                "call {call}: {distance} against {reference}"
+            );
+            let off_arch = arc(&surface)
+                .windows(2)
+                .map(|f| to_segment([on_mesh.y as f64, on_mesh.z as f64], f[0], f[1]))
+                .fold(f64::INFINITY, f64::min);
+            assert!(off_arch < 5e-6, "call {call}: {on_mesh:?} is {off_arch} off the arch");
+            assert!(shape.distance_to_point(&pose, surface.pose * on_shape, true) < 1e-5, "call {call}: {on_shape:?}");
+            assert!(((on_mesh - on_shape).length() - distance).abs() < 1e-5, "call {call}");
+            // nearest at the arch's first or last edge, a wall top
+            let wall_top = [0, 255].iter().any(|&k| {
+                let f = &facets.facets[k];
+                let end = |e: [f32; 2]| (e[0] - on_mesh.y).abs() + (e[1] - on_mesh.z).abs() < 1e-5;
+                end(f.ends[0]) || end(f.ends[1])
+            });
+            at_an_end += usize::from(wall_top);
+        }
+        assert!(answered > 300 && at_an_end > 50, "{answered} answered, {at_an_end} at a wall top");
+        assert!(left * 50 < answered, "the bounds certify nearly every answer: {left} of {}", answered + left);
     }
 
     #[test]

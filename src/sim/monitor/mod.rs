@@ -256,7 +256,7 @@ pub struct Monitor {
     /// Per surface: an arch's facets (None for a plane).
     arch_facets: Vec<Option<arch::ArchFacets>>,
     /// The facets' distance bounds of the query under way.
-    facet_bounds: Vec<f32>,
+    facet_bounds: arch::Scratch,
 }
 
 /// How far from the rock the monitor measures a shape's distance exactly, m: the least
@@ -419,7 +419,7 @@ impl Monitor {
             .collect();
         Monitor {
             arch_facets,
-            facet_bounds: Vec::new(),
+            facet_bounds: arch::Scratch::default(),
             smallest_radius,
             shapes,
             surfaces,
@@ -532,7 +532,7 @@ impl Monitor {
     /// search a contact query makes on every triangle the drum crosses. None (the contact
     /// query then decides) for any other surface or shape, and for a drum that crosses the
     /// mesh with its deepest point still inside the laneway.
-    fn drum_against_arch(&self, i: usize, j: usize, bounds: &mut Vec<f32>) -> Option<(f32, Vector, Vector)> {
+    fn drum_against_arch(&self, i: usize, j: usize, bounds: &mut arch::Scratch) -> Option<(f32, Vector, Vector)> {
         let surface = &self.surfaces[j];
         let bound = surface.bound;
         if !matches!(bound, laneway::Bound::Arch { .. }) {
@@ -568,7 +568,7 @@ impl Monitor {
                     Between::ArmArm | Between::ArmPlatform => {
                         (ci - self.centers[j]).length() - ri - self.shapes[j].radius
                     }
-                    Between::ArmWall => self.surfaces[j].bound.clearance(ci) - ri,
+                    Between::ArmWall => self.surfaces[j].bound.distance_bound(ci) - ri,
                 }
             })
             .fold(f32::INFINITY, f32::min)

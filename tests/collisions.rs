@@ -41,44 +41,195 @@ fn mode2_has_no_collision_no_wall_proximity_and_the_geometric_minimum_distance()
     assert!((geometric - 1.0).abs() < 0.01, "{geometric}");
 }
 
-#[test]
-fn the_papers_virtual_link_model_makes_the_cutter_heads_collide_when_predicted() {
-    let model = scenario_model("collision_paper_virtual_link.ron", &[]);
-    let (t_predicted, a, b) = predicted_first_contact(&model, 0.01).expect("the plan itself brings the arms together");
-    assert_eq!((a, b), ("left_cutter", "right_cutter"));
-    // the plan's head centres come within millimetres of each other at the control steps
-    let closest_centres = (0..=460)
-        .map(|k| {
-            let heads = dacr::head_poses(&model.robot, &model.reference.at(k as f64 * 0.1).q);
-            (heads[0].translation.vector - heads[1].translation.vector).norm()
+/// `--set` overrides that take the rock and its loads out of a shipped collision
+/// scenario: the same plan in free space.
+const FREE_SPACE: [&str; 2] = ["rock=None", "loads=false"];
+
+/// The paper's timing of Table 2 (100 control steps along x, 20 along z, the rail at its
+/// V = 0.02 m/s), to the end of the first pass (10 s).
+const PAPER_TIMING: [&str; 3] =
+    ["trajectory.segment_steps=[100, 20, 100, 20, 100, 20, 100]", "rail_speed=0.02", "duration=10.0"];
+
+/// The x of a scenario's face, m, as its file gives it.
+fn face_x(model: &Model) -> f64 {
+    model.scenario.rock.as_ref().and_then(|r| r.face).expect("the scenario states its face")
+}
+
+/// The typed-in drum of a tip link.
+fn drum_of(solids: &[Solid], link: &str) -> usize {
+    use rapier3d::parry::shape::Cylinder;
+    solids.iter().position(|s| s.link == link && s.shape.as_shape::<Cylinder>().is_some()).expect("a drum")
+}
+
+/// The first time (sampled every `dt` along the plan) at which each drum (left, right)
+/// reaches past the face plane.
+fn predicted_first_cut(model: &Model, dt: f64) -> [Option<f64>; 2] {
+    let solids = typed_in_arm_solids();
+    let face = face_x(model);
+    let steps = (model.duration() / dt).round() as usize;
+    ["left_cutter", "right_cutter"].map(|link| {
+        let drum = &solids[drum_of(&solids, link)];
+        (0..=steps).map(|k| k as f64 * dt).find(|&t| {
+            let poses = link_poses(&model.robot, &model.reference.at(t).q);
+            extent(drum, &poses[model.robot.link_index(link).unwrap()], 0).1 > face
         })
-        .fold(f64::INFINITY, f64::min);
-    assert!(closest_centres < 0.01, "closest head centres {closest_centres} m");
-    let (run, summary) = run_and_summarise(&model);
+    })
+}
+
+/// When each drum (left, right) of a run first cut `what` (`rock`: the rock ahead of the
+/// face; or a laneway surface), s.
+fn cutting_from(run: &dacr::sim::Run, what: &str) -> [Option<f64>; 2] {
+    ["left_cutter", "right_cutter"].map(|link| {
+        run.monitor
+            .events
+            .iter()
+            .filter(|e| e.kind == EventKind::Cutting && e.link == link && e.other == what)
+            .map(|e| e.start)
+            .min_by(f64::total_cmp)
+    })
+}
+
+/// Rock each head (left, right) removed in the control steps up to `t`, m³.
+fn removed_until(run: &dacr::sim::Run, t: f64) -> [f64; 2] {
+    let cutting = run.cutting.as_ref().expect("a run with a rock");
+    [0, 1]
+        .map(|arm| run.samples.iter().zip(&cutting.samples).filter(|(s, _)| s.t <= t).map(|(_, c)| c[arm].volume).sum())
+}
+
+/// What a shipped collision scenario in coal with its loads on must show: the file
+/// states a coal face and the loads; the drums reach the face when the plan says, before
+/// the contact at `contact` s, and remove coal before it; no drive is overloaded and no
+/// joint reaches its effort limit over the run, and each head stays within 1 cm of its
+/// plan (so the contact is the plan's).
+fn assert_cuts_coal_before_and_carries_the_loads(
+    model: &Model,
+    run: &dacr::sim::Run,
+    summary: &dacr::sim::summary::Summary,
+    contact: f64,
+) {
+    let rock = model.scenario.rock.as_ref().expect("a rock");
+    assert!(model.scenario.loads && model.rock.is_some(), "the file has a rock and the loads on");
+    assert_eq!((&rock.material, rock.layers.len()), (&dacr::scenario::rock::MaterialSpec::Coal, 0), "all coal");
+    let predicted = predicted_first_cut(model, 0.01);
+    let cut = cutting_from(run, "rock");
+    let removed = removed_until(run, contact);
+    for arm in 0..2 {
+        let predicted = predicted[arm].expect("the plan takes both drums past the face");
+        let start = cut[arm].expect("both drums cut the rock");
+        assert!((start - predicted).abs() <= 0.1, "drum {arm} cuts from {start} s, predicted {predicted} s");
+        assert!(start < contact, "drum {arm} cuts from {start} s, the contact is at {contact} s");
+        assert!(removed[arm] > 0.01, "drum {arm} removed {} m³ before the contact", removed[arm]);
+    }
+    let loads = summary.loads.as_ref().expect("the loads block");
+    assert_eq!((loads.drive_overload_count, loads.effort_limit_count), (0, 0), "{loads:?}");
+    assert!(loads.heads.iter().all(|h| h.peak_power_w > 0.0), "both drives worked: {:?}", loads.heads);
+    assert!(loads.max_head_deviation_m.iter().all(|&d| d < 0.01), "{:?}", loads.max_head_deviation_m);
+}
+
+/// Both drums of a run are cutting the rock ahead of the face at `t`.
+fn assert_both_drums_in_the_rock_at(run: &dacr::sim::Run, t: f64) {
+    for drum in ["left_cutter", "right_cutter"] {
+        let cutting = |e: &&dacr::sim::monitor::Event| {
+            e.kind == EventKind::Cutting && e.link == drum && e.other == "rock" && e.start <= t
+        };
+        assert!(run.monitor.events.iter().filter(cutting).any(|e| e.end >= t), "{drum} out of the rock at {t} s");
+    }
+}
+
+/// Runs a model whose plan brings the heads together and checks that the run's first
+/// collision is the plan's: the same two links, within 0.1 s of its time.
+fn run_to_the_plans_head_contact(model: &Model) -> (dacr::sim::Run, dacr::sim::summary::Summary) {
+    let (t_predicted, a, b) = predicted_first_contact(model, 0.01).expect("the plan brings the heads together");
+    let (run, summary) = run_and_summarise(model);
     assert_eq!(run.outcome, Outcome::Completed);
-    let first = summary.first_collision.expect("the heads collide");
+    let first = summary.first_collision.as_ref().expect("the heads collide");
     assert_eq!((first.link.as_str(), first.other.as_str()), (a, b));
     assert!(
         (first.time_s - t_predicted).abs() <= 0.1,
         "first collision at {} s, predicted {t_predicted} s",
         first.time_s
     );
+    (run, summary)
+}
+
+/// `slow`'s plan is `fast`'s `factor` times slower: the same joints at `factor` times the
+/// time, checked every 0.01 s of `fast`'s over its first `until` s.
+fn assert_same_path_slower(slow: &Model, fast: &Model, factor: f64, until: f64) {
+    for k in 0..=(until / 0.01).round() as usize {
+        let t = k as f64 * 0.01;
+        let (a, b) = (slow.reference.at(factor * t).q, fast.reference.at(t).q);
+        assert!(a.iter().zip(&b).all(|(x, y)| (x - y).abs() < 1e-9), "at {t} s of the faster: {a:?}, {b:?}");
+    }
+}
+
+/// A shipped scenario in coal: its heads meet when the plan says, in the coal, having cut
+/// it with the loads carried (`assert_cuts_coal_before_and_carries_the_loads`).
+fn assert_heads_meet_in_the_coal_when_planned(model: &Model) {
+    let (run, summary) = run_to_the_plans_head_contact(model);
+    let contact = summary.first_collision.as_ref().unwrap().time_s;
+    assert_cuts_coal_before_and_carries_the_loads(model, &run, &summary, contact);
+    assert_both_drums_in_the_rock_at(&run, contact);
+}
+
+#[test]
+fn the_papers_virtual_link_model_makes_the_cutter_heads_collide_when_predicted() {
+    let model = scenario_model("collision_paper_virtual_link.ron", &FREE_SPACE);
+    assert!(model.rock.is_none() && !model.scenario.loads);
+    // over the whole cycle (the run stops after the first pass) the plan takes the head
+    // centres within a millimetre of each other at the control steps
+    let dacr::scenario::TrajectorySpec::JointPoints { segment_steps, .. } = &model.scenario.trajectory else {
+        panic!("joint points")
+    };
+    let cycle: u32 = segment_steps.iter().sum();
+    let closest_centres = (0..=cycle)
+        .map(|k| {
+            let heads = dacr::head_poses(&model.robot, &model.reference.at(k as f64 * 0.1).q);
+            (heads[0].translation.vector - heads[1].translation.vector).norm()
+        })
+        .fold(f64::INFINITY, f64::min);
+    assert!(closest_centres < 0.001, "closest head centres {closest_centres} m");
+    let (_, summary) = run_to_the_plans_head_contact(&model);
+    let first = summary.first_collision.unwrap();
+    assert_eq!((first.link.as_str(), first.other.as_str()), ("left_cutter", "right_cutter"));
+}
+
+#[test]
+fn in_coal_with_the_loads_on_the_virtual_link_heads_cut_and_meet_when_predicted_at_a_tenth_of_the_papers_speed() {
+    let model = scenario_model("collision_paper_virtual_link.ron", &[]);
+    // the path of the paper's timing, ten times slower: the rail too, so that the virtual
+    // link turns the yaws by the same angle at the same point of the path
+    let paper = scenario_model("collision_paper_virtual_link.ron", &PAPER_TIMING);
+    assert_same_path_slower(&model, &paper, 10.0, 10.0);
+    let (t_predicted, ..) = predicted_first_contact(&model, 0.01).unwrap();
+    let (t_paper, ..) = predicted_first_contact(&paper, 0.001).unwrap();
+    assert!((t_predicted - 10.0 * t_paper).abs() <= 0.01, "{t_predicted} s, ten times {t_paper} s");
+    assert_heads_meet_in_the_coal_when_planned(&model);
+}
+
+#[test]
+fn at_the_papers_speed_the_same_coal_overloads_the_drives_and_holds_the_heads_apart() {
+    let fast = scenario_model("collision_paper_virtual_link.ron", &PAPER_TIMING);
+    let (run, summary) = run_and_summarise(&fast);
+    assert!(cutting_from(&run, "rock").iter().all(Option::is_some), "both drums reach the coal");
+    let loads = summary.loads.as_ref().unwrap();
+    assert!(loads.drive_overload_count > 0 && loads.effort_limit_count > 0, "{loads:?}");
+    // dragged off their plan (ten times the 1 cm the shipped timing keeps to), the heads
+    // do not meet in the first pass, where the plan brings them together
+    assert!(loads.max_head_deviation_m.iter().all(|&d| d > 0.1), "{:?}", loads.max_head_deviation_m);
+    assert!(predicted_first_contact(&fast, 0.01).is_some());
+    assert_eq!(summary.collision_count, 0, "{:?}", summary.first_collision);
 }
 
 #[test]
 fn arms_swinging_into_the_middle_together_collide_and_one_started_later_does_not() {
-    let together = scenario_model("collision_synchronous_swing.ron", &[]);
-    let (t_predicted, a, b) = predicted_first_contact(&together, 0.01).expect("the synchronous swing collides");
-    let (_, summary) = run_and_summarise(&together);
-    let first = summary.first_collision.expect("a collision");
-    assert_eq!((first.link.as_str(), first.other.as_str()), (a, b));
-    assert!((first.time_s - t_predicted).abs() <= 0.1, "at {} s, predicted {t_predicted} s", first.time_s);
+    let together = scenario_model("collision_synchronous_swing.ron", &FREE_SPACE);
+    run_to_the_plans_head_contact(&together);
 
-    // the smallest start offset of the right arm that keeps the plan clear, by bisection
-    let collides = |offset: f64| {
-        let model = scenario_model("collision_synchronous_swing.ron", &[&format!("start_offsets.right={offset}")]);
-        predicted_first_contact(&model, 0.01).is_some()
-    };
+    // swing_offset.ron is the same swing thirty times faster, the right arm held 8 s
+    let offset = |s: f64| format!("start_offsets.right={s}");
+    assert_same_path_slower(&together, &scenario_model("swing_offset.ron", &[&offset(0.0)]), 30.0, 8.0);
+    // at its speed, the smallest start offset of the right arm that keeps the plan clear, by bisection
+    let collides = |s: f64| predicted_first_contact(&scenario_model("swing_offset.ron", &[&offset(s)]), 0.01).is_some();
     let (mut lo, mut hi) = (0.0, 8.0);
     assert!(collides(lo) && !collides(hi));
     for _ in 0..10 {
@@ -86,48 +237,46 @@ fn arms_swinging_into_the_middle_together_collide_and_one_started_later_does_not
         if collides(mid) { lo = mid } else { hi = mid }
     }
     let shipped = scenario_model("swing_offset.ron", &[]);
-    let offset = shipped.reference.arms[1].start_offset;
-    assert!(offset >= hi, "swing_offset.ron starts the right arm at {offset} s, the plan needs {hi:.2} s");
+    let start = shipped.reference.arms[1].start_offset;
+    assert!(start >= hi, "swing_offset.ron starts the right arm at {start} s, the plan needs {hi:.2} s");
     let (run, summary) = run_and_summarise(&shipped);
     assert_eq!(run.outcome, Outcome::Completed);
     assert_eq!(summary.collision_count, 0, "{:?}", run.monitor.events);
     // and an offset a second short of what the plan needs collides in the physics too
-    let short = scenario_model("swing_offset.ron", &[&format!("start_offsets.right={}", lo - 1.0)]);
+    let short = scenario_model("swing_offset.ron", &[&offset(lo - 1.0)]);
     assert!(run_and_summarise(&short).1.collision_count > 0);
 }
 
-/// The first time a drum of a run was in the rock, s.
-fn first_cut(run: &dacr::sim::Run) -> Option<f64> {
-    run.monitor.events.iter().filter(|e| e.kind == EventKind::Cutting).map(|e| e.start).min_by(f64::total_cmp)
+#[test]
+fn in_coal_with_the_loads_on_the_slow_synchronous_swing_cuts_and_its_heads_meet_when_predicted() {
+    let model = scenario_model("collision_synchronous_swing.ron", &[]);
+    assert_heads_meet_in_the_coal_when_planned(&model);
 }
 
 #[test]
-fn with_a_coal_face_and_the_loads_on_the_virtual_link_heads_still_meet_before_any_rock_is_cut() {
-    // the paper's cycle with the face at 5.0 m, where its third and fourth passes cut coal
-    let model = scenario_model("collision_paper_virtual_link.ron", &["laneway.face=5.0", "loads=true"]);
-    assert!(model.scenario.loads && model.rock.is_some());
-    let (t_predicted, a, b) = predicted_first_contact(&model, 0.01).expect("the plan brings the heads together");
-    let (run, summary) = run_and_summarise(&model);
-    let first = summary.first_collision.expect("the heads collide");
-    assert_eq!((first.link.as_str(), first.other.as_str()), (a, b));
-    assert!((first.time_s - t_predicted).abs() <= 0.1, "at {} s, predicted {t_predicted} s", first.time_s);
-    // no load acted before: the drums reach the rock only after the heads have met
-    let cut = first_cut(&run).expect("the drums reach the face");
-    assert!(cut > first.time_s, "cutting from {cut} s, the heads met at {} s", first.time_s);
-    // and once in the coal, the paper's speed overloads the drives
-    assert!(summary.loads.unwrap().drive_overload_count > 0);
-}
+fn in_rock_the_loads_hold_back_the_fast_synchronous_swing_whose_heads_meet_without_them() {
+    // swing_offset.ron's speed: 40 control steps a segment
+    let fast = ["trajectory.segment_steps=[40, 40]", "duration=16.0"];
+    // into the shipped face, the yaws reach their effort limits, the heads fall off their
+    // plan and meet later than it says
+    let model = scenario_model("collision_synchronous_swing.ron", &fast);
+    let (t_predicted, ..) = predicted_first_contact(&model, 0.01).unwrap();
+    let (_, summary) = run_and_summarise(&model);
+    let loads = summary.loads.as_ref().unwrap();
+    assert!(loads.effort_limit_count > 0, "{loads:?}");
+    assert!(loads.max_head_deviation_m.iter().all(|&d| d > 0.1), "{:?}", loads.max_head_deviation_m);
+    let first = summary.first_collision.as_ref().expect("the heads still meet");
+    assert!(first.time_s > t_predicted + 0.1, "at {} s, the plan's {t_predicted} s", first.time_s);
 
-#[test]
-fn in_rock_the_loads_hold_back_the_synchronous_swing_whose_heads_meet_without_them() {
-    // the swing's heads sweep x ≈ 4.3–5.9 m: a face at 4.3 m puts both drums in coal at once
-    let laneway = "laneway=(shape: Rectangular, width: 16.0, wall_height: 8.0, floor: -1.9, face: 4.3)";
-    let free = scenario_model("collision_synchronous_swing.ron", &[laneway]);
+    // with the face at 4.3 m the swing's heads, which sweep x ≈ 4.3–5.9 m, start in coal
+    let fast = [&fast[..], &["rock.face=4.3"]].concat();
+    let free = scenario_model("collision_synchronous_swing.ron", &[&fast[..], &["loads=false"]].concat());
     let (run, summary) = run_and_summarise(&free);
-    assert!(first_cut(&run).is_some_and(|t| t < 0.1), "the drums start in the rock");
+    assert!(cutting_from(&run, "rock").iter().all(|t| t.is_some_and(|t| t < 0.1)), "the drums start in the rock");
     let first = summary.first_collision.expect("without loads the rock stops nothing");
     assert_eq!((first.link.as_str(), first.other.as_str()), ("left_cutter", "right_cutter"));
-    let loaded = scenario_model("collision_synchronous_swing.ron", &[laneway, "loads=true"]);
+    let loaded = scenario_model("collision_synchronous_swing.ron", &fast);
+    assert!(loaded.scenario.loads);
     let (_, summary) = run_and_summarise(&loaded);
     let loads = summary.loads.as_ref().unwrap();
     assert!(loads.effort_limit_count > 0 && loads.drive_overload_count > 0, "{loads:?}");
@@ -138,48 +287,80 @@ fn in_rock_the_loads_hold_back_the_synchronous_swing_whose_heads_meet_without_th
     assert_eq!(summary.collision_count, 0, "{:?}", summary.first_collision);
 }
 
-/// How far a solid reaches along −y: its lowest y.
-fn lowest_y(solid: &Solid, link_pose: &dacr::Pose) -> f64 {
+/// How far a solid reaches along world axis `k`: its least and greatest coordinate.
+fn extent(solid: &Solid, link_pose: &dacr::Pose, k: usize) -> (f64, f64) {
     use rapier3d::parry::shape::{Cuboid, Cylinder};
     let pose = to_f32(link_pose) * solid.local;
     let (centre, rotation) = (pose.translation, pose.rotation);
-    let axis = |k: usize| {
+    // the solid's own axis i, its component along world axis k
+    let along = |i: usize| {
         let mut e = rapier3d::math::Vector::ZERO;
-        e[k] = 1.0;
-        rotation * e
+        e[i] = 1.0;
+        (rotation * e)[k]
     };
     let reach = if let Some(c) = solid.shape.as_shape::<Cuboid>() {
-        (0..3).map(|k| c.half_extents[k] * axis(k).y.abs()).sum::<f32>()
+        (0..3).map(|i| c.half_extents[i] * along(i).abs()).sum::<f32>()
     } else if let Some(c) = solid.shape.as_shape::<Cylinder>() {
-        let a = axis(1).y.abs();
+        let a = along(1).abs();
         c.half_height * a + c.radius * (1.0 - a * a).max(0.0).sqrt()
     } else {
         unreachable!("only boxes and drums")
     };
-    (centre.y - reach) as f64
+    ((centre[k] - reach) as f64, (centre[k] + reach) as f64)
 }
 
-#[test]
-fn a_laneway_narrower_than_the_sweep_is_hit_on_the_right_wall_when_predicted() {
-    let model = scenario_model("collision_narrow_laneway.ron", &[]);
-    let wall = 1.0 - 14.0 / 2.0;
+/// The narrow laneway's right wall, y in W, m: 1 m left of the rail, 14 m wide.
+const RIGHT_WALL_Y: f64 = 1.0 - 14.0 / 2.0;
+
+/// The first time (sampled every 0.01 s along the plan) at which one of the right arm's
+/// solids that `counts` reaches the narrow laneway's right wall, and its link.
+fn predicted_at_right_wall(model: &Model, counts: impl Fn(&Solid) -> bool) -> Option<(f64, &'static str)> {
     let solids = typed_in_arm_solids();
-    let predicted = (0..=4600).find_map(|k| {
+    let steps = (model.duration() / 0.01).round() as usize;
+    (0..=steps).find_map(|k| {
         let t = k as f64 * 0.01;
         let poses = link_poses(&model.robot, &model.reference.at(t).q);
         solids
             .iter()
-            .filter(|s| s.link.starts_with("right"))
-            .find(|s| lowest_y(s, &poses[model.robot.link_index(s.link).unwrap()]) <= wall)
+            .filter(|s| s.link.starts_with("right") && counts(s))
+            .find(|s| extent(s, &poses[model.robot.link_index(s.link).unwrap()], 1).0 <= RIGHT_WALL_Y)
             .map(|s| (t, s.link))
-    });
-    let (t_predicted, link) = predicted.expect("the right arm reaches past the wall");
+    })
+}
+
+#[test]
+fn a_laneway_narrower_than_the_sweep_is_hit_on_the_right_wall_when_predicted() {
+    let model = scenario_model("collision_narrow_laneway.ron", &FREE_SPACE);
+    let (t_predicted, link) = predicted_at_right_wall(&model, |_| true).expect("the right arm reaches past the wall");
     let (_, summary) = run_and_summarise(&model);
     let first = summary.first_collision.expect("a wall contact");
     assert_eq!(first.other, "right_wall");
     assert_eq!(first.link, link);
     assert!(link == "right_cutter" || link == "right_arm", "a head or a boom: {link}");
     assert!((first.time_s - t_predicted).abs() <= 0.1, "at {} s, predicted {t_predicted} s", first.time_s);
+}
+
+#[test]
+fn in_coal_the_narrow_laneways_right_drum_cuts_into_the_wall_and_the_head_behind_it_hits_it_when_predicted() {
+    use rapier3d::parry::shape::Cylinder;
+    let model = scenario_model("collision_narrow_laneway.ron", &[]);
+    let is_drum = |s: &Solid| s.shape.as_shape::<Cylinder>().is_some();
+    // the walls are rock too: where the drum reaches the wall it cuts it, and the first
+    // contact is the first other solid to reach it
+    let (t_drum, _) = predicted_at_right_wall(&model, is_drum).expect("the right drum reaches past the wall");
+    let (t_predicted, link) =
+        predicted_at_right_wall(&model, |s| !is_drum(s)).expect("more of the right arm reaches past the wall");
+    assert!(t_drum < t_predicted);
+    let (run, summary) = run_and_summarise(&model);
+    assert_eq!(run.outcome, Outcome::Completed);
+    let into_wall = cutting_from(&run, "right_wall");
+    assert_eq!(into_wall[0], None, "the left drum stays clear of the walls");
+    let cut = into_wall[1].expect("the right drum cuts the wall");
+    assert!((cut - t_drum).abs() <= 0.1, "the right drum cuts the wall from {cut} s, predicted {t_drum} s");
+    let first = summary.first_collision.as_ref().expect("a wall contact");
+    assert_eq!((first.link.as_str(), first.other.as_str()), (link, "right_wall"));
+    assert!((first.time_s - t_predicted).abs() <= 0.1, "at {} s, predicted {t_predicted} s", first.time_s);
+    assert_cuts_coal_before_and_carries_the_loads(&model, &run, &summary, first.time_s);
 }
 
 /// Link poses at a configuration of the shipped robot, as the monitor takes them.
@@ -261,7 +442,11 @@ fn fail_on_collision_makes_the_exit_status_non_zero() {
             .status
             .code()
     };
-    assert_eq!(run("collision_synchronous_swing.ron", "collision"), Some(3));
+    // the shipped collision scenarios are collision regressions: each fails the run
+    for file in ["collision_paper_virtual_link.ron", "collision_synchronous_swing.ron", "collision_narrow_laneway.ron"]
+    {
+        assert_eq!(run(file, "collision"), Some(3), "{file}");
+    }
     assert_eq!(run("swing_offset.ron", "collision"), Some(0));
     assert_eq!(run("collision_synchronous_swing.ron", "proximity"), Some(3));
     let _ = std::fs::remove_dir_all(&out);

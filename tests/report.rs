@@ -56,7 +56,9 @@ fn a_collision_run_reports_its_failed_checks_and_the_first_collision() {
     ok(&dacr(&["scenario", "collision_synchronous_swing.ron", "--out", out.to_str().unwrap(), "--quiet"]));
     let summary: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
     let page = std::fs::read_to_string(out.join("report.html")).unwrap();
-    assert!(page.contains("2 of 6 checks fail: arm–arm clearance, collisions."), "the verdict");
+    // its laneway and coal face add two checks: the arm–wall clearance, passed, and the
+    // underbreak, which the swing, no cutting cycle, fails (it leaves the section's rock)
+    assert!(page.contains("3 of 8 checks fail: arm–arm clearance, collisions, underbreak."), "the verdict");
     let first = summary["first_collision"]["time_s"].as_f64().unwrap();
     assert!(page.contains(&format!("first at {first:.2} s")), "the outcome line names the first collision");
     let data = replay_of(&out.join("report.html"));
@@ -133,7 +135,7 @@ fn a_sweep_writes_one_merged_report_and_per_run_reports_only_when_asked() {
     let merged = std::fs::read_to_string(dir.join("report/report.html")).unwrap();
     for id in &ids {
         let report = dir.join("runs").join(id).join("report.html");
-        assert_eq!(replay_of(&report)["title"], "collision_synchronous_swing", "run {id}");
+        assert_eq!(replay_of(&report)["title"], "swing_offset", "run {id}");
         assert!(merged.contains(&format!("<a href=\"../runs/{id}/report.html\">{id}</a>")), "run {id} linked");
     }
     let again = ok(&dacr(&["sweep", "run", dir.to_str().unwrap(), "--reports"]));

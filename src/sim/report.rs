@@ -854,7 +854,7 @@ mod tests {
         let data = embedded(&html(&model, &run, &summary));
         let robot = &model.robot;
         let n = run.samples.len();
-        assert_eq!(n, 160, "16 s at 10 Hz");
+        assert_eq!(n, 2400, "240 s at 10 Hz");
 
         // one time and one row of 7 numbers a link per control step, the samples' own times
         let times = numbers(&data["times"]);
@@ -899,7 +899,8 @@ mod tests {
 
     #[test]
     fn the_replay_holds_the_urdfs_shapes_the_paths_the_closest_pairs_and_the_episodes() {
-        let model = model("collision_synchronous_swing.ron", &[]);
+        // the swing without its laneway and rock
+        let model = model("collision_synchronous_swing.ron", &["rock=None", "laneway=None", "loads=false"]);
         let (run, summary) = simulate(&model);
         let data = embedded(&html(&model, &run, &summary));
         let robot = &model.robot;

@@ -503,7 +503,7 @@ function main() {
   console.log(Object.entries(sizes).map(([k, v]) => `${k}.json ${v} bytes`).join('\n'));
 }
 
-/** mode2's S path (scenarios/collision_narrow_laneway.ron): 460 steps, 9 links. */
+/** mode2's S path, 460 steps, in the section of scenarios/collision_narrow_laneway.ron; 9 links. */
 function synthetic(robot, path) {
   // a ninth link: a cabin on the carriage
   robot.links.push({ name: 'cabin', shapes: [{ kind: 'box', size: [1.2, 1.0, 1.0], origin: new Matrix4().makeTranslation(-2.4, 0, 0) }] });

@@ -72,6 +72,14 @@ fn heads_b(model: &Model, t: f64) -> [[f64; 3]; 2] {
     })
 }
 
+/// The slowdowns a check may write: the ladder's, and between two neighbours of it their
+/// geometric mean in hundredths (the one timing tried between the faster that failed and
+/// the slower that held).
+fn with_midpoints(ladder: Vec<f64>) -> Vec<f64> {
+    let between = ladder.windows(2).map(|w| ((w[0] * w[1]).sqrt() * 100.0).round() / 100.0);
+    ladder.iter().copied().chain(between).collect()
+}
+
 #[test]
 fn the_large_section_scenarios_are_what_the_planner_writes_with_and_without_loads() {
     let (unloaded, _) = shipped();
@@ -92,7 +100,7 @@ fn the_large_section_scenarios_are_what_the_planner_writes_with_and_without_load
     let draft = plan(&base, &robot, &PlanSpec::section(5.2, 4.0), &target).unwrap();
     let feed = dacr::plan::feed_limit(&model_of(&draft.scenario_text, &target), 1.0).unwrap();
     let first = (feed.slowdown * 100.0).ceil() / 100.0;
-    let tried: Vec<f64> = dacr::plan::SLOWDOWNS.iter().map(|k| (first * k * 100.0).round() / 100.0).collect();
+    let tried = with_midpoints(dacr::plan::SLOWDOWNS.iter().map(|k| (first * k * 100.0).round() / 100.0).collect());
     assert!(tried.contains(&slowdown), "{slowdown} is none of {tried:?}");
     // the damping its check run chose: the default, or the one for a controller the loads
     // threw off (dacr::plan::DAMPING_UNDER_LOAD)
@@ -220,6 +228,59 @@ fn the_joints_keep_within_their_velocity_limits_and_the_lifted_ranges() {
         let range = model.robot.dofs[d].limits;
         assert_eq!(if lift.bound == "upper" { range.upper } else { range.lower }, lift.to, "{}", lift.joint);
     }
+}
+
+#[test]
+fn timed_for_the_loads_the_arms_rest_at_the_turning_points_only_and_pass_the_others_in_stride() {
+    use rapier3d::na::Vector3 as V3;
+    let target = repo_path("scenarios/plan_5p2x4.ron");
+    let model = model_of(&std::fs::read_to_string(&target).unwrap(), &target);
+    let dacr::scenario::TrajectorySpec::JointPoints { points, segment_steps, stops: Some(stops), .. } =
+        &model.scenario.trajectory
+    else {
+        panic!("the loaded plan names its stops");
+    };
+    let period = 1.0 / model.scenario.control_rate;
+    let times = dacr::sim::trajectory::point_times(segment_steps, period);
+    // each head on the face at each point, from the joints (the rail held at 0)
+    let heads: Vec<[[f64; 3]; 2]> = points
+        .iter()
+        .map(|p| {
+            let mut q = vec![0.0; model.robot.ndofs()];
+            let arm_dofs = (0..model.robot.ndofs()).filter(|&d| d != model.robot.rail);
+            for (d, v) in arm_dofs.zip(p) {
+                q[d] = *v;
+            }
+            dacr::head_poses(&model.robot, &q).map(|h| h.translation.vector.into())
+        })
+        .collect();
+    // the turning points, found from the heads alone: where either head's way turns by more
+    // than 30° or either holds still beside it, and the two ends
+    let turns = |k: usize| {
+        (0..2).any(|a| {
+            let d0 = V3::from(heads[k][a]) - V3::from(heads[k - 1][a]);
+            let d1 = V3::from(heads[k + 1][a]) - V3::from(heads[k][a]);
+            d0.norm() < 1e-9 || d1.norm() < 1e-9 || d0.angle(&d1) > 30f64.to_radians()
+        })
+    };
+    let expected: Vec<usize> = (0..points.len()).filter(|&k| k == 0 || k == points.len() - 1 || turns(k)).collect();
+    assert_eq!(stops, &expected);
+    // the left arm (no start offset) at rest at its stops, and at every point it passes
+    // at least half as fast as the mean of the segments either side (resting, it would stop)
+    let left_head = |t: f64| V3::from(heads_b(&model, t)[0]);
+    let speed = |t: f64| (left_head(t + 1e-3) - left_head(t - 1e-3)).norm() / 2e-3;
+    let mut passed = 0;
+    for k in 1..points.len() - 1 {
+        let mean = |i: usize| (V3::from(heads[i + 1][0]) - V3::from(heads[i][0])).norm() / (times[i + 1] - times[i]);
+        let (v, around) = (speed(times[k]), 0.5 * (mean(k - 1) + mean(k)));
+        if stops.contains(&k) {
+            assert!(v < 1e-3 * around, "point {k}: {v} m/s at a stop");
+        } else if around > 0.0 {
+            assert!(v >= 0.5 * around, "point {k}: {v} m/s passing, {around} m/s around it");
+            passed += 1;
+        }
+    }
+    assert!(passed > points.len() / 2, "{passed} of {} points passed", points.len());
 }
 
 #[test]

@@ -100,9 +100,21 @@ fn a_plan_is_slowed_from_the_drives_feed_until_its_loads_hold() {
     assert!(!checked.attempts.is_empty(), "the drives' feed alone does not hold the yaws");
     // each run slower than the last, except the one after the controller first lost its
     // path: the same timing again, its pseudo-inverse damped (and from then on)
+    // (the last run may be the one tried between the faster timing that failed and the
+    // slower that held: the geometric mean of the two, in hundredths, which failed too)
+    let written = checked.plan.spec.slowdown;
+    let ladder_runs = match checked.attempts.split_last() {
+        Some((last, before)) if last.slowdown < written => {
+            let faster = before.last().expect("a faster run failed first").slowdown;
+            assert_eq!(last.slowdown, ((faster * written).sqrt() * 100.0).round() / 100.0, "{last}");
+            assert!(last.faults.iter().any(Fault::mended_by_time), "{last}");
+            before
+        }
+        _ => &checked.attempts[..],
+    };
     let (mut k, mut damping) = (0, base.scenario.controller.damping);
-    for (n, attempt) in checked.attempts.iter().enumerate() {
-        let retried = n > 0 && attempt.damping != checked.attempts[n - 1].damping;
+    for (n, attempt) in ladder_runs.iter().enumerate() {
+        let retried = n > 0 && attempt.damping != ladder_runs[n - 1].damping;
         if n > 0 && !retried {
             k += 1;
         }
@@ -119,9 +131,11 @@ fn a_plan_is_slowed_from_the_drives_feed_until_its_loads_hold() {
         }
     }
     let slowdown = checked.plan.spec.slowdown;
-    let retried = checked.attempts.last().is_some_and(|a| a.damping != damping);
-    let factor = SLOWDOWNS[if retried { k } else { k + 1 }];
-    assert_eq!(slowdown, (first * factor * 100.0).round() / 100.0);
+    let retried = ladder_runs.last().is_some_and(|a| a.damping != damping);
+    let held = (first * SLOWDOWNS[if retried { k } else { k + 1 }] * 100.0).round() / 100.0;
+    // the ladder's next step, or the timing between it and the last that failed
+    let between = ladder_runs.last().map(|a| ((a.slowdown * held).sqrt() * 100.0).round() / 100.0);
+    assert!(slowdown == held || Some(slowdown) == between, "{slowdown}: neither {held} nor {between:?}");
     assert!(
         checked.plan.scenario_text.contains(&format!("\n        damping: {damping:?},")),
         "written with damping {damping}"

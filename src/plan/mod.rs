@@ -30,10 +30,10 @@
 //!   off its path is first run again with J_R⁺ damped, [`DAMPING_UNDER_LOAD`]), one that
 //!   leaves underbreak gets denser passes, one that collides is refused (see [`verify`]).
 //! - **Joints**: each segment split into pieces of at most `via_spacing` along the
-//!   face, each point solved by the arm's closed-form inverse kinematics; each
-//!   segment lasts 1.875 × (largest joint move / its velocity limit), the quintic's
-//!   peak rate over its mean, rounded up to whole control steps, so no joint exceeds
-//!   its velocity limit.
+//!   face, each point solved by the arm's closed-form inverse kinematics. The arms rest
+//!   at the turning points and pass the points between at an even rate, each segment
+//!   timed in whole control steps so that no joint exceeds its velocity limit
+//!   (`timing`).
 //! - **Limits**: a joint the points need beyond its URDF range has its range widened
 //!   just enough (rounded outwards to 1e-4) in `robot.joint_limits`, and the plan
 //!   says by how much. A section still out of reach when every prismatic joint may
@@ -59,6 +59,7 @@ use crate::io::error::ScenarioError;
 use crate::robot::ik::{ArmGeometry, NotYawPitchBoom};
 use crate::robot::{Arm, Robot};
 use crate::scenario::ScenarioFile;
+use crate::sim::trajectory::{ArmPath, point_times};
 use crate::workspace::section::HeadSize;
 pub use feed::{FeedLimit, feed_limit};
 use joints::{best_face, lifts, lowest_reach, out_of_reach, solve_all};
@@ -198,6 +199,8 @@ pub struct Plan {
     /// The arm joints at each point, column order without the rail.
     pub points: Vec<Vec<f64>>,
     pub segment_steps: Vec<u32>,
+    /// The points the arms rest at (the S path's turning points); they pass the others.
+    pub stops: Vec<usize>,
     pub lifts: Vec<Lift>,
     /// The right arm's start offset, s.
     pub start_offset: f64,
@@ -346,24 +349,44 @@ pub fn checked_reporting(
                 continue 'margins;
             }
             passes = Some(plan.levels.len());
-            // with the loads on, a slowed cycle's run is long: a candidate is first run at
-            // the file's own physics step, and only one that holds there at the check's
-            let (r, spacing) = (plan.head.inscribed, plan.spacing);
-            let seconds = format!("a {:.1} s cycle", plan.cycle_duration);
             let file_step = base.scenario.physics_step;
-            let mut run = |fine: bool| {
-                let step = if fine { file_step.min(CHECK_PHYSICS_STEP) } else { file_step };
-                progress(&format!(
-                    "running the plan slowed {slowdown}x, pass margin {pass_margin}, damping {damping}: {seconds} at a {step} s physics step"
-                ));
-                verify_at(&plan.scenario_text, target, r, spacing, fine)
-            };
             let coarse = spec.loads && file_step > CHECK_PHYSICS_STEP;
-            let mut verdict = run(!coarse)?;
-            if coarse && verdict.faults.is_empty() {
-                verdict = run(true)?;
-            }
+            let what = |slowdown: f64| format!("slowed {slowdown}x, pass margin {pass_margin}, damping {damping}");
+            let verdict = judge(&plan, target, (file_step, coarse), &what(slowdown), progress)?;
             if verdict.faults.is_empty() {
+                // with the loads the ladder's steps cost excavation rate: once, the timing
+                // halfway (geometrically) between the faster one that failed for want of
+                // time and this one
+                let faster = attempts.last().filter(|a| {
+                    spec.loads
+                        && a.pass_margin == pass_margin
+                        && a.damping == damping
+                        && a.slowdown < spec.slowdown
+                        && a.faults.iter().any(Fault::mended_by_time)
+                        && !a.faults.iter().any(|f| matches!(f, Fault::Failed { .. }))
+                });
+                let between = faster
+                    .map(|a| (a.slowdown, ((a.slowdown * spec.slowdown).sqrt() * 100.0).round() / 100.0))
+                    .filter(|&(lo, mid)| mid > lo + 0.005 && mid < spec.slowdown - 0.005);
+                if let Some((_, mid)) = between {
+                    let spec = PlanSpec { slowdown: mid, ..spec.clone() };
+                    // (a quicker timing that does not plan, say one whose cycle outruns the
+                    // rail, is no way out: the one that held is written)
+                    if let Ok(quicker) = self::plan(base, robot, &spec, target) {
+                        let quick = judge(&quicker, target, (file_step, coarse), &what(mid), progress)?;
+                        if quick.faults.is_empty() {
+                            return Ok(Checked { plan: quicker, verdict: quick, attempts, feed });
+                        }
+                        let physics_step = quick.summary.physics_step_s;
+                        attempts.push(Attempt {
+                            slowdown: mid,
+                            pass_margin,
+                            physics_step,
+                            damping,
+                            faults: quick.faults,
+                        });
+                    }
+                }
                 return Ok(Checked { plan, verdict, attempts, feed });
             }
             let faults = verdict.faults.clone();
@@ -421,6 +444,26 @@ pub fn checked_reporting(
     Err(PlanError::Refused { tried: tried.join(" | "), advice })
 }
 
+/// Runs a candidate plan and judges it, saying first what it runs (`what`). With the
+/// loads on (`coarse`) a slowed cycle's run is long: it is first run at the file's own
+/// physics step, and only one that holds there again at the check's.
+fn judge(
+    plan: &Plan,
+    target: &Path,
+    (file_step, coarse): (f64, bool),
+    what: &str,
+    progress: &mut dyn FnMut(&str),
+) -> Result<Verdict, ScenarioError> {
+    let seconds = format!("a {:.1} s cycle", plan.cycle_duration);
+    let mut run = |fine: bool| {
+        let step = if fine { file_step.min(CHECK_PHYSICS_STEP) } else { file_step };
+        progress(&format!("running the plan {what}: {seconds} at a {step} s physics step"));
+        verify_at(&plan.scenario_text, target, plan.head.inscribed, plan.spacing, fine)
+    };
+    let verdict = run(!coarse)?;
+    if coarse && verdict.faults.is_empty() { run(true) } else { Ok(verdict) }
+}
+
 /// Plans the cycle for `robot` (with the base scenario's rates, controller and
 /// clearances) and writes it as a scenario that will live at `target`. Where the trim
 /// back up the outer side would leave no start offset that keeps the heads apart (an
@@ -474,7 +517,8 @@ fn plan_with(
     let points: Vec<Vec<f64>> = solved.iter().map(|q| arm_dofs.iter().map(|&d| q[d]).collect()).collect();
     let lifts = lifts(robot, &arm_dofs, &points);
     let period = 1.0 / base.scenario.control_rate;
-    let segment_steps = segment_steps(robot, &arm_dofs, &points, period / spec.slowdown);
+    let turns: Vec<bool> = (0..points.len()).map(|k| way[0][k].turn || way[1][k].turn).collect();
+    let (segment_steps, stops) = timing(robot, &arm_dofs, &points, &turns, period / spec.slowdown);
 
     // the rail must be able to advance through the whole cycle (it starts at 0)
     let rail_fits = |cycle: f64| {
@@ -488,8 +532,9 @@ fn plan_with(
 
     // the right arm's start: the fewest control steps that keep the heads apart
     let floor = passes.floor;
-    let draft =
-        |offset: f64| scenario_text(base, robot, spec, target, &points, &segment_steps, &lifts, offset, floor, face);
+    let draft = |offset: f64| {
+        scenario_text(base, robot, spec, target, (&points, &segment_steps, &stops), &lifts, offset, floor, face)
+    };
     let model = build(&draft(0.0), target)?;
     let heads = heads_per_step(&model);
     let clearance = 2.0 * head.bounding + base.scenario.clearance.arm_arm;
@@ -513,6 +558,7 @@ fn plan_with(
         paths: way.map(|p| p.iter().map(|w| [w.b, w.z]).collect()),
         points,
         segment_steps,
+        stops,
         lifts,
         start_offset,
         path_duration,
@@ -594,22 +640,66 @@ fn way_points(passes: &Passes, spec: &PlanSpec, trim: bool) -> [Vec<Waypoint>; 2
     paths.each_ref().map(|p| subdivide(p, &counts, outline, inner, sign_of(p)))
 }
 
-/// Control steps of each segment: 1.875 × (largest joint move / its velocity limit),
-/// the quintic's peak rate over its mean, rounded up to whole steps of `period` (the
-/// control period over the plan's slowdown).
-fn segment_steps(robot: &Robot, arm_dofs: &[usize], points: &[Vec<f64>], period: f64) -> Vec<u32> {
-    points
+/// Control steps of each segment (whole steps of `period`, the control period over the
+/// plan's slowdown), and the points the arms rest at: the turning points (`turns`), the
+/// ends and the ends of segments shorter than [`MIN_PASSING_STEPS`]. Between them the
+/// arms pass the points ([`sim::trajectory::Passing`](crate::sim::trajectory::Passing)), so a pass is cut at an even feed. Each segment
+/// first gets the time its slowest joint needs at its velocity limit, then, until no
+/// joint's rate anywhere on the path exceeds its limit ([`ArmPath::peak_rates`]), each segment
+/// where one does is lengthened by that ratio (a segment from rest to a pass's speed
+/// peaks at 1.51 × its mean rate, a quintic between two rests at 1.875 ×). Where every
+/// point is a stop, or should that not settle, each segment lasts 1.875 × its slowest
+/// joint's time, the quintic's peak rate over its mean.
+fn timing(
+    robot: &Robot,
+    arm_dofs: &[usize],
+    points: &[Vec<f64>],
+    turns: &[bool],
+    period: f64,
+) -> (Vec<u32>, Vec<usize>) {
+    let limits: Vec<f64> = arm_dofs.iter().map(|&d| robot.dofs[d].limits.velocity).collect();
+    let slowest: Vec<f64> = points
         .windows(2)
-        .map(|w| {
-            let slowest = arm_dofs
-                .iter()
-                .enumerate()
-                .map(|(i, &d)| (w[1][i] - w[0][i]).abs() / robot.dofs[d].limits.velocity)
-                .fold(0.0, f64::max);
-            ((QUINTIC_PEAK * slowest / period - 1e-9).ceil() as u32).max(1)
-        })
-        .collect()
+        .map(|w| (0..limits.len()).map(|i| (w[1][i] - w[0][i]).abs() / limits[i]).fold(0.0, f64::max))
+        .collect();
+    let whole = |seconds: f64| ((seconds / period - 1e-9).ceil() as u32).max(1);
+    let last = points.len() - 1;
+    let at_rest = || (slowest.iter().map(|&t| whole(QUINTIC_PEAK * t)).collect(), (0..=last).collect());
+    let mut steps: Vec<u32> = slowest.iter().map(|&t| whole(t)).collect();
+    // a point is passed only between segments long enough for whole steps to keep their
+    // rates even
+    let short = |k: usize| steps[k] < MIN_PASSING_STEPS;
+    let stops: Vec<usize> =
+        (0..=last).filter(|&k| k == 0 || k == last || turns[k] || short(k - 1) || short(k)).collect();
+    if stops.len() == points.len() {
+        return at_rest();
+    }
+    for _ in 0..MAX_TIMING_ROUNDS {
+        let peaks = ArmPath::joint_points(point_times(&steps, period), points.to_vec(), Some(&stops)).peak_rates();
+        let mut settled = true;
+        for (n, peak) in steps.iter_mut().zip(&peaks) {
+            let over = peak.iter().zip(&limits).map(|(p, l)| p / l).fold(0.0, f64::max);
+            if over > 1.0 + 1e-9 {
+                *n = (*n + 1).max(((*n as f64) * over - 1e-9).ceil() as u32);
+                settled = false;
+            }
+        }
+        if settled {
+            return (steps, stops);
+        }
+    }
+    at_rest()
 }
+
+/// Rounds of [`timing`] before it gives up passing points.
+const MAX_TIMING_ROUNDS: usize = 100;
+
+/// Fewest control steps of the segments either side of a point the arms pass: in whole
+/// steps, a segment's time is then within 10 % of its share, and so is its pace. (At the
+/// arms' fastest timing a piece lasts 2–6 steps; there, passing the points would make
+/// the pace jump by up to half from one piece to the next, so the arms rest at every
+/// point, as the quintic of Sec. 5.2.)
+const MIN_PASSING_STEPS: u32 = 10;
 
 /// Most joint points a plan may have (each is solved at every candidate face).
 pub const MAX_JOINT_POINTS: usize = 10_000;

@@ -30,6 +30,8 @@ pub(super) struct Waypoint {
     pub(super) z: f64,
     /// At the outer end of a pass.
     pub(super) outer: bool,
+    /// A turning point of the S path (the arms rest there), not a point between two.
+    pub(super) turn: bool,
     pub(super) label: String,
 }
 
@@ -57,6 +59,7 @@ pub(super) fn s_path(levels: &[f64], inner: f64, trim: Option<f64>, outline: &Ou
                 b: sign * b,
                 z,
                 outer,
+                turn: true,
                 label: format!("the {side} arm's pass {} at its {end} end", k + 1),
             });
         }
@@ -75,14 +78,22 @@ pub(super) fn s_path(levels: &[f64], inner: f64, trim: Option<f64>, outline: &Ou
             b: sign * outline.outer(top),
             z: top,
             outer: true,
+            turn: true,
             label: format!("the {side} arm's way back up its outer side and over the arch"),
         });
         if let Some(&z) = levels.iter().find(|&&z| outline.outer(z) >= walls - 1e-9) {
-            out.push(Waypoint { b: sign * walls, z, outer: true, label: format!("the {side} arm's wait at its wall") });
+            out.push(Waypoint {
+                b: sign * walls,
+                z,
+                outer: true,
+                turn: true,
+                label: format!("the {side} arm's wait at its wall"),
+            });
         }
     } else if let Some(&z) = levels.iter().find(|&&z| clear(z)) {
         let b = sign * outline.outer(z);
-        out.push(Waypoint { b, z, outer: true, label: format!("the {side} arm's way back up its outer side") });
+        let label = format!("the {side} arm's way back up its outer side");
+        out.push(Waypoint { b, z, outer: true, turn: true, label });
     }
     out
 }
@@ -106,7 +117,7 @@ pub(super) fn subdivide(
             let bb = if along_outer { sign * outline.outer(z).max(inner) } else { a.b + (b.b - a.b) * u };
             let label =
                 format!("the way from {} to {}", a.label.replacen("the ", "", 1), b.label.replacen("the ", "", 1));
-            out.push(Waypoint { b: bb, z, outer: false, label });
+            out.push(Waypoint { b: bb, z, outer: false, turn: false, label });
         }
         out.push(b.clone());
     }

@@ -16,8 +16,7 @@ pub(super) fn scenario_text(
     robot: &Robot,
     spec: &PlanSpec,
     target: &Path,
-    points: &[Vec<f64>],
-    segment_steps: &[u32],
+    (points, segment_steps, stops): (&[Vec<f64>], &[u32], &[usize]),
     lifts: &[Lift],
     start_offset: f64,
     floor: f64,
@@ -112,6 +111,12 @@ pub(super) fn scenario_text(
     out.push_str("        ],\n");
     let steps: Vec<String> = segment_steps.iter().map(|n| n.to_string()).collect();
     let _ = writeln!(out, "        segment_steps: [{}],", steps.join(", "));
+    // (at rest at every point, the default, the file does not say so)
+    if stops.len() < points.len() {
+        let stops: Vec<String> = stops.iter().map(|n| n.to_string()).collect();
+        let _ = writeln!(out, "        // the arms rest at the turning points and pass the points between");
+        let _ = writeln!(out, "        stops: Some([{}]),", stops.join(", "));
+    }
     out.push_str("    ),\n");
     let _ = writeln!(
         out,

@@ -229,13 +229,20 @@ pub enum Mode {
 #[serde(deny_unknown_fields)]
 pub enum TrajectorySpec {
     /// Points in joint space, quintic per joint with zero velocity and acceleration at
-    /// every point (Sec. 5.2).
+    /// every point (Sec. 5.2), or at the `stops` only.
     JointPoints {
         /// The arm joints at each point, in column order without the rail: (q2, q3, a3,
         /// q5, q6, a6) for `urdf/dacr.urdf` (m, rad).
         points: Vec<Vec<f64>>,
         /// Control steps on each segment (one fewer than points).
         segment_steps: Vec<u32>,
+        /// The points at which the arms come to rest (indices into `points`, increasing,
+        /// the first and the last among them); between two stops the joints pass through
+        /// the points without stopping, along one monotone curve through them
+        /// (`sim::trajectory::Passing`).
+        /// None: the arms rest at every point, the paper's (default).
+        #[serde(default)]
+        stops: Option<Vec<usize>>,
         /// Add the paper's virtual-link yaw turn −atan(s / L1) to both yaw references as
         /// the rail advances (its mode-2 model; see docs/paper-comparison.md) (default: false).
         #[serde(default)]
@@ -264,6 +271,7 @@ impl Default for TrajectorySpec {
         TrajectorySpec::JointPoints {
             points: points.iter().map(|p| p.to_vec()).collect(),
             segment_steps: vec![100, 20, 100, 20, 100, 20, 100],
+            stops: None,
             paper_virtual_link: false,
         }
     }

@@ -18,7 +18,7 @@ use crate::scenario::{
 use crate::scenario::{CutterSpec, RockSpec};
 use crate::sim::cutter::Cutter;
 use crate::sim::rock::{DesignSection, Drum, RockModel};
-use crate::sim::trajectory::{ArmPath, ArmPlan, Reference, VirtualLinkTurn};
+use crate::sim::trajectory::{ArmPath, ArmPlan, Reference, VirtualLinkTurn, point_times};
 
 /// Highest control rate accepted, Hz.
 pub const MAX_CONTROL_RATE: f64 = 1000.0;
@@ -281,8 +281,9 @@ impl Check<'_> {
         control_period: f64,
     ) -> Result<([ArmPath; 2], Option<VirtualLinkTurn>), ScenarioError> {
         match &s.trajectory {
-            TrajectorySpec::JointPoints { points, segment_steps, paper_virtual_link } => {
-                let paths = self.joint_point_paths(robot, arm_dofs, points, segment_steps, control_period)?;
+            TrajectorySpec::JointPoints { points, segment_steps, stops, paper_virtual_link } => {
+                let paths =
+                    self.joint_point_paths(robot, arm_dofs, (points, segment_steps, stops.as_deref()), control_period)?;
                 let virtual_link = if *paper_virtual_link { Some(self.virtual_link_turn(robot)?) } else { None };
                 Ok((paths, virtual_link))
             }
@@ -292,13 +293,13 @@ impl Check<'_> {
         }
     }
 
-    /// Quintic paths through joint points, checked point by point.
+    /// Quintic paths through joint points (with their segments' steps and the stops),
+    /// checked point by point.
     fn joint_point_paths(
         &self,
         robot: &Robot,
         arm_dofs: &[usize],
-        points: &[Vec<f64>],
-        segment_steps: &[u32],
+        (points, segment_steps, stops): (&[Vec<f64>], &[u32], Option<&[usize]>),
         control_period: f64,
     ) -> Result<[ArmPath; 2], ScenarioError> {
         let invalid = |f: &str, p| self.invalid(f, p);
@@ -343,17 +344,34 @@ impl Check<'_> {
                 }
             }
         }
-        let mut times = vec![0.0];
-        for &n in segment_steps {
-            times.push(times.last().expect("non-empty") + n as f64 * control_period);
+        let last = points.len() - 1;
+        if let Some(stops) = stops {
+            let field = |k: usize| format!("trajectory.stops.{k}");
+            if stops.first() != Some(&0) {
+                return Err(invalid("trajectory.stops", "the first point (0) must be a stop".into()));
+            }
+            if let Some(k) = stops.iter().position(|&i| i > last) {
+                return Err(invalid(
+                    &field(k),
+                    format!("point {} of {}; give an index up to {last}", stops[k], last + 1),
+                ));
+            }
+            if let Some(k) = stops.windows(2).position(|w| w[1] <= w[0]) {
+                return Err(invalid(
+                    &field(k + 1),
+                    format!("{} after {}; give the stops in increasing order, each once", stops[k + 1], stops[k]),
+                ));
+            }
+            if stops.last() != Some(&last) {
+                return Err(invalid("trajectory.stops", format!("the last point ({last}) must be a stop")));
+            }
         }
+        let times = point_times(segment_steps, control_period);
         Ok(Arm::BOTH.map(|arm| {
             let columns: Vec<usize> =
                 own(arm).iter().map(|d| arm_dofs.iter().position(|a| a == d).expect("an arm joint")).collect();
-            ArmPath::Quintic {
-                times: times.clone(),
-                points: points.iter().map(|p| columns.iter().map(|&c| p[c]).collect()).collect(),
-            }
+            let points: Vec<Vec<f64>> = points.iter().map(|p| columns.iter().map(|&c| p[c]).collect()).collect();
+            ArmPath::joint_points(times.clone(), points, stops)
         }))
     }
 
@@ -812,5 +830,26 @@ mod tests {
         let lifted = "(robot: (joint_limits: {\"left_boom\": (lower: 4.0, upper: None)}), trajectory: JointPoints(points: [[0.0, 0.5, 4.5, 0.0, 0.5, 4.5], [0.0, 0.5, 5.0, 0.0, 0.5, 4.5]], segment_steps: [10]))";
         let model = build(lifted).unwrap();
         assert_eq!(model.control_steps, 10);
+    }
+
+    #[test]
+    fn stops_that_miss_an_end_run_past_the_points_or_go_back_are_refused_by_index() {
+        let with = |stops: &str| {
+            format!(
+                "(trajectory: JointPoints(points: [[0.0, 0.5, 4.5, 0.0, 0.5, 4.5], [0.0, 0.5, 4.6, 0.0, 0.5, 4.5], [0.0, 0.5, 4.7, 0.0, 0.5, 4.5]], segment_steps: [10, 10], stops: {stops}))"
+            )
+        };
+        for (stops, field, says) in [
+            ("Some([1, 2])", "trajectory.stops", "the first point (0)"),
+            ("Some([0, 1])", "trajectory.stops", "the last point (2)"),
+            ("Some([0, 3])", "trajectory.stops.1", "index up to 2"),
+            ("Some([0, 1, 1, 2])", "trajectory.stops.2", "increasing order"),
+        ] {
+            let message = build(&with(stops)).unwrap_err().to_string();
+            assert!(message.contains(field) && message.contains(says), "{stops}: {message}");
+        }
+        // the ends alone, or every point, build
+        assert!(build(&with("Some([0, 2])")).is_ok());
+        assert!(build(&with("Some([0, 1, 2])")).is_ok());
     }
 }

@@ -2,7 +2,9 @@
 //! included, from which the desired relative pose X_Rd(t) follows by kinematics.
 //!
 //! Joint-space paths are quintic per joint between points, with zero velocity and
-//! acceleration at every point (Sec. 5.2). Cartesian paths (Sec. 5.1) are closed curves
+//! acceleration at every point (Sec. 5.2), or at the points named as stops only: between
+//! two stops the joints pass the points along one curve, timed as [`Passing`] says.
+//! Cartesian paths (Sec. 5.1) are closed curves
 //! for each head, turned into joints by the arm's closed-form inverse kinematics. Each
 //! arm may start late (a start offset) and holds its first point until then; after its
 //! path ends it holds the last point. In mode 2 the rail advances at constant speed.
@@ -34,16 +36,144 @@ pub fn quintic(u: f64) -> (f64, f64) {
     (u2 * u * (10.0 + u * (-15.0 + 6.0 * u)), 30.0 * u2 * (1.0 - u) * (1.0 - u))
 }
 
+/// The time of each joint point, s: 0 at the first, then each segment's control steps
+/// of `period` s after the last.
+pub fn point_times(segment_steps: &[u32], period: f64) -> Vec<f64> {
+    let mut times = Vec::with_capacity(segment_steps.len() + 1);
+    times.push(0.0);
+    for &n in segment_steps {
+        times.push(times.last().expect("non-empty") + n as f64 * period);
+    }
+    times
+}
+
+/// The quintic Hermite pieces that carry a rate at a segment's start (`h1`) and at its
+/// end (`h4`), with zero acceleration at both: (h1, dh1/du, h4, dh4/du) at u in [0, 1].
+fn hermite_rates(u: f64) -> (f64, f64, f64, f64) {
+    let u = u.clamp(0.0, 1.0);
+    let (u2, u3) = (u * u, u * u * u);
+    let h1 = u + u3 * (-6.0 + u * (8.0 - 3.0 * u));
+    let dh1 = 1.0 + u2 * (-18.0 + u * (32.0 - 15.0 * u));
+    let h4 = u3 * (-4.0 + u * (7.0 - 3.0 * u));
+    let dh4 = u2 * (-12.0 + u * (28.0 - 15.0 * u));
+    (h1, dh1, h4, dh4)
+}
+
+/// The cubic Hermite basis at w in [0, 1] that carries the tangents, and the one that
+/// carries the end point, with their derivatives: (h10, h10', h01, h01', h11, h11').
+fn cubic_hermite(w: f64) -> (f64, f64, f64, f64, f64, f64) {
+    let (w2, w3) = (w * w, w * w * w);
+    (w3 - 2.0 * w2 + w, 3.0 * w2 - 4.0 * w + 1.0, 3.0 * w2 - 2.0 * w3, 6.0 * (w - w2), w3 - w2, 3.0 * w2 - 2.0 * w)
+}
+
+/// The monotone mean of two slopes (Fritsch and Butland, SIAM J. Sci. Stat. Comput. 5,
+/// 1984): (w₀ + w₁) / (w₀/d₀ + w₁/d₁), or 0 where they differ in sign or one is 0.
+fn monotone_mean(d0: f64, d1: f64, w0: f64, w1: f64) -> f64 {
+    if d0 * d1 > 0.0 { (w0 + w1) / (w0 / d0 + w1 / d1) } else { 0.0 }
+}
+
+/// How an arm passes the points between its stops: all its joints along one curve
+/// through the points, q = G(σ) with σ = k at point k, and σ timed on its own, so that
+/// the timing of the segments does not bend the path.
+///
+/// - The curve: on each segment a cubic Hermite piece per joint; at a point the arm
+///   passes, its tangent dq/dσ is the monotone mean (equal weights) of the joint's moves
+///   on the segments either side (0 where it turns or holds: no joint passes beyond a
+///   point); at a stop, each segment's own move (between two stops the piece is the
+///   straight line).
+/// - The timing: σ on each segment a quintic Hermite piece (zero dσ²/dt² at every point)
+///   whose rate dσ/dt at a point it passes is the monotone mean of 1/h₀ and 1/h₁ (hₖ the
+///   segments' durations; w₀ = 2h₁ + h₀, w₁ = h₁ + 2h₀), at most 2/h on either side (so
+///   that σ never runs back); 0 at a stop. Evenly timed points are passed at the
+///   segments' one rate; a segment between two stops is the quintic of Sec. 5.2.
+#[derive(Clone, Debug)]
+pub struct Passing {
+    /// dσ/dt at each point, 1/s (0 at a stop).
+    pace: Vec<f64>,
+    /// dq/dσ leaving each point (for the segment after it), per joint.
+    leaving: Vec<Vec<f64>>,
+    /// dq/dσ arriving at each point (for the segment before it), per joint.
+    arriving: Vec<Vec<f64>>,
+}
+
+impl Passing {
+    /// The curve and timing through `points` at `times` resting at `stops` (indices,
+    /// increasing, the first and the last among them).
+    fn new(times: &[f64], points: &[Vec<f64>], stops: &[usize]) -> Passing {
+        let n = points.len();
+        let moves: Vec<Vec<f64>> =
+            points.windows(2).map(|w| w[1].iter().zip(&w[0]).map(|(b, a)| b - a).collect()).collect();
+        let (mut pace, mut leaving, mut arriving) = (vec![0.0; n], Vec::with_capacity(n), Vec::with_capacity(n));
+        for k in 0..n {
+            let stop = k == 0 || k == n - 1 || stops.binary_search(&k).is_ok();
+            let zeros = || vec![0.0; points[k].len()];
+            if stop {
+                leaving.push(if k + 1 < n { moves[k].clone() } else { zeros() });
+                arriving.push(if k > 0 { moves[k - 1].clone() } else { zeros() });
+                continue;
+            }
+            let tangent: Vec<f64> =
+                moves[k - 1].iter().zip(&moves[k]).map(|(&d0, &d1)| monotone_mean(d0, d1, 1.0, 1.0)).collect();
+            leaving.push(tangent.clone());
+            arriving.push(tangent);
+            let (h0, h1) = (times[k] - times[k - 1], times[k + 1] - times[k]);
+            let mean = monotone_mean(1.0 / h0, 1.0 / h1, 2.0 * h1 + h0, h1 + 2.0 * h0);
+            pace[k] = mean.min(2.0 / h0).min(2.0 / h1);
+        }
+        Passing { pace, leaving, arriving }
+    }
+
+    /// The arm on segment k at u in [0, 1] of its `span` s: (σ − k, dσ/dt), and whether the
+    /// segment rests at both ends.
+    fn timing(&self, k: usize, u: f64, span: f64) -> (f64, f64, bool) {
+        let (v0, v1) = (self.pace[k], self.pace[k + 1]);
+        let (s, ds) = quintic(u);
+        if v0 == 0.0 && v1 == 0.0 {
+            return (s, ds / span, true);
+        }
+        let (h1, dh1, h4, dh4) = hermite_rates(u);
+        (s + span * (v0 * h1 + v1 * h4), (ds + span * (v0 * dh1 + v1 * dh4)) / span, false)
+    }
+}
+
 /// One arm's path in joint space, for its own joints.
 #[derive(Clone, Debug)]
 pub enum ArmPath {
-    /// Quintic segments through points (arm values) at the given times.
-    Quintic { times: Vec<f64>, points: Vec<Vec<f64>> },
+    /// Quintic segments through points (arm values) at the given times, at rest at every
+    /// point, or passing the points between stops as `passing` says.
+    Quintic { times: Vec<f64>, points: Vec<Vec<f64>>, passing: Option<Passing> },
     /// A closed Cartesian curve, repeated, through closed-form inverse kinematics.
     Cartesian { curve: Curve, geometry: ArmGeometry, yaw_near: f64 },
 }
 
 impl ArmPath {
+    /// Quintic segments through `points` at `times`, at rest at every point, or at the
+    /// `stops` only (see [`Passing`]).
+    pub fn joint_points(times: Vec<f64>, points: Vec<Vec<f64>>, stops: Option<&[usize]>) -> ArmPath {
+        let passing = stops.filter(|s| s.len() < points.len()).map(|stops| Passing::new(&times, &points, stops));
+        ArmPath::Quintic { times, points, passing }
+    }
+
+    /// The largest |rate| of each joint on each segment of a joint-point path, `[segment]
+    /// [joint]`: at its ends and 127 points between (none for a Cartesian path).
+    pub fn peak_rates(&self) -> Vec<Vec<f64>> {
+        const SAMPLES: usize = 128;
+        let ArmPath::Quintic { points, .. } = self else { return Vec::new() };
+        let joints: Vec<usize> = (0..points.first().map_or(0, |p| p.len())).collect();
+        let (mut q, mut q_dot) = (vec![0.0; joints.len()], vec![0.0; joints.len()]);
+        let mut peaks = vec![vec![0.0f64; joints.len()]; points.len().saturating_sub(1)];
+        for (k, peak) in peaks.iter_mut().enumerate() {
+            for i in 0..=SAMPLES {
+                let u = i as f64 / SAMPLES as f64;
+                self.write_on(k, u, true, &joints, &mut q, &mut q_dot);
+                for (p, v) in peak.iter_mut().zip(&q_dot) {
+                    *p = p.max(v.abs());
+                }
+            }
+        }
+        peaks
+    }
+
     /// How long the path takes once, s.
     pub fn duration(&self) -> f64 {
         match self {
@@ -57,7 +187,7 @@ impl ArmPath {
     fn write(&self, tau: f64, moving: bool, dofs: &[usize], q: &mut [f64], q_dot: &mut [f64]) {
         let rate = |r: f64| if moving { r } else { 0.0 };
         match self {
-            ArmPath::Quintic { times, points } => {
+            ArmPath::Quintic { times, points, .. } => {
                 let last = times.len() - 1;
                 if tau >= times[last] {
                     for (&d, &v) in dofs.iter().zip(&points[last]) {
@@ -67,12 +197,8 @@ impl ArmPath {
                     return;
                 }
                 let k = times.partition_point(|&t| t <= tau).clamp(1, last) - 1;
-                let span = times[k + 1] - times[k];
-                let (s, ds) = quintic((tau - times[k]) / span);
-                for ((&d, a), b) in dofs.iter().zip(&points[k]).zip(&points[k + 1]) {
-                    q[d] = a + (b - a) * s;
-                    q_dot[d] = rate((b - a) * ds / span);
-                }
+                let u = (tau - times[k]) / (times[k + 1] - times[k]);
+                self.write_on(k, u, moving, dofs, q, q_dot);
             }
             ArmPath::Cartesian { curve, geometry, yaw_near } => {
                 // rates by central differences of the closed form (the curve is smooth
@@ -88,6 +214,36 @@ impl ArmPath {
                 for (i, &d) in dofs.iter().enumerate().take(3) {
                     q[d] = at[i];
                     q_dot[d] = rate((plus[i] - minus[i]) / (2.0 * h));
+                }
+            }
+        }
+    }
+}
+
+impl ArmPath {
+    /// A joint-point path on its segment k at u in [0, 1], written as [`ArmPath::write`]
+    /// does (nothing for a Cartesian path).
+    fn write_on(&self, k: usize, u: f64, moving: bool, dofs: &[usize], q: &mut [f64], q_dot: &mut [f64]) {
+        let ArmPath::Quintic { times, points, passing } = self else { return };
+        let rate = |r: f64| if moving { r } else { 0.0 };
+        let span = times[k + 1] - times[k];
+        let ends = dofs.iter().zip(points[k].iter().zip(&points[k + 1]));
+        match passing.as_ref().map(|p| (p, p.timing(k, u, span))) {
+            Some((passing, (w, dw, false))) => {
+                // along the curve G(σ) at σ = k + w
+                let (h10, dh10, h01, dh01, h11, dh11) = cubic_hermite(w);
+                let tangents = passing.leaving[k].iter().zip(&passing.arriving[k + 1]);
+                for ((&d, (a, b)), (t0, t1)) in ends.zip(tangents) {
+                    q[d] = a + (b - a) * h01 + h10 * t0 + h11 * t1;
+                    q_dot[d] = rate(((b - a) * dh01 + dh10 * t0 + dh11 * t1) * dw);
+                }
+            }
+            _ => {
+                // at rest at both ends: the quintic blend of Sec. 5.2
+                let (s, ds) = quintic(u);
+                for (&d, (a, b)) in ends {
+                    q[d] = a + (b - a) * s;
+                    q_dot[d] = rate((b - a) * ds / span);
                 }
             }
         }
@@ -231,7 +387,8 @@ mod tests {
     }
 
     fn two_point_plan(offset: f64) -> Reference {
-        let path = ArmPath::Quintic { times: vec![0.0, 10.0], points: vec![vec![0.0, 1.0, 4.0], vec![1.0, 1.0, 5.0]] };
+        let points = vec![vec![0.0, 1.0, 4.0], vec![1.0, 1.0, 5.0]];
+        let path = ArmPath::joint_points(vec![0.0, 10.0], points, None);
         Reference {
             ndofs: 7,
             rail: 0,
@@ -275,6 +432,157 @@ mod tests {
                 assert!((numeric - mid.q_dot[d]).abs() < 1e-7, "t = {t}, column {d}");
             }
         }
+    }
+
+    /// A path of one arm (three joints) through five points, resting at the first, the
+    /// middle and the last: the first joint evenly along a straight run, the second
+    /// turning at point 1, the third holding from point 3 on.
+    fn through_path(times: Vec<f64>) -> ArmPath {
+        let points = vec![
+            vec![0.0, 0.0, 1.0],
+            vec![0.5, 0.4, 1.2],
+            vec![1.0, 0.1, 1.3],
+            vec![1.5, 0.3, 1.6],
+            vec![2.0, 0.6, 1.6],
+        ];
+        ArmPath::joint_points(times, points, Some(&[0, 2, 4]))
+    }
+
+    fn passing(path: &ArmPath) -> &Passing {
+        let ArmPath::Quintic { passing: Some(p), .. } = path else { panic!("a path passing its points") };
+        p
+    }
+
+    fn at(path: &ArmPath, t: f64) -> (Vec<f64>, Vec<f64>) {
+        let (mut q, mut q_dot) = (vec![0.0; 3], vec![0.0; 3]);
+        path.write(t, true, &[0, 1, 2], &mut q, &mut q_dot);
+        (q, q_dot)
+    }
+
+    #[test]
+    fn a_point_is_passed_along_the_monotone_mean_of_the_moves_beside_it_at_the_segments_pace() {
+        let even = through_path(vec![0.0, 1.0, 2.0, 3.0, 4.0]);
+        let p = passing(&even);
+        // at rest at the stops, the segments' one pace (1/s) between evenly timed ones
+        assert_eq!(p.pace, vec![0.0, 1.0, 0.0, 1.0, 0.0]);
+        // the tangents: an even run its move (0.5), a turn (0.4 then −0.3) and a hold
+        // (0.3 then 0) none, the same sign either side the harmonic mean 2/(1/d0 + 1/d1)
+        assert_eq!(p.leaving[1][0], 0.5);
+        assert_eq!(p.leaving[1][1], 0.0);
+        assert_eq!(p.leaving[3][2], 0.0);
+        assert!((p.leaving[1][2] - 2.0 / (1.0 / 0.2 + 1.0 / 0.1)).abs() < 1e-15);
+        assert!((p.leaving[3][1] - 2.0 / (1.0 / 0.2 + 1.0 / 0.3)).abs() < 1e-15);
+        // at a stop each segment's own move
+        let near = |a: &[f64], b: [f64; 3]| a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-15);
+        assert!(near(&p.arriving[2], [0.5, -0.3, 0.1]), "{:?}", p.arriving[2]);
+        assert!(near(&p.leaving[2], [0.5, 0.2, 0.3]), "{:?}", p.leaving[2]);
+        // uneven segments: (w0 + w1) / (w0 h0 + w1 h1), w0 = 2 h1 + h0, w1 = h1 + 2 h0
+        let uneven = through_path(vec![0.0, 1.0, 2.0, 3.0, 6.0]);
+        let (h0, h1) = (1.0, 3.0);
+        let (w0, w1) = (2.0 * h1 + h0, h1 + 2.0 * h0);
+        assert!((passing(&uneven).pace[3] - (w0 + w1) / (w0 * h0 + w1 * h1)).abs() < 1e-15);
+        // and never more than twice either segment's own pace
+        let lopsided = through_path(vec![0.0, 1.0, 2.0, 2.1, 12.0]);
+        assert!((passing(&lopsided).pace[3] - 2.0 / 9.9).abs() < 1e-15);
+    }
+
+    #[test]
+    fn a_path_through_its_points_passes_each_at_its_rate_without_a_jolt() {
+        let times = vec![0.0, 1.0, 2.0, 3.5, 4.0];
+        let path = through_path(times.clone());
+        let ArmPath::Quintic { points, .. } = &path else { unreachable!() };
+        let p = passing(&path);
+        let h = 1e-6;
+        for (k, &t) in times.iter().enumerate() {
+            let (q, q_dot) = at(&path, t);
+            for j in 0..3 {
+                assert!((q[j] - points[k][j]).abs() < 1e-12, "point {k}, joint {j}: {} against {}", q[j], points[k][j]);
+                // dq/dt = dq/dσ · dσ/dt
+                let rate = p.leaving[k][j] * p.pace[k];
+                assert!((q_dot[j] - rate).abs() < 1e-12, "rate at point {k}, joint {j}: {} against {rate}", q_dot[j]);
+                if k > 0 && k < 4 {
+                    // the rate is continuous across the point
+                    let (before, after) = (at(&path, t - h).1[j], at(&path, t + h).1[j]);
+                    assert!(
+                        (before - q_dot[j]).abs() < 1e-5 && (after - q_dot[j]).abs() < 1e-5,
+                        "point {k}, joint {j}"
+                    );
+                }
+            }
+        }
+        // between points 3 and 4 the third joint holds still: no creep past its hold
+        for t in [3.6, 3.8, 3.95] {
+            assert!((at(&path, t).0[2] - 1.6).abs() < 1e-15 && at(&path, t).1[2] == 0.0, "t = {t}");
+        }
+        // no joint passes beyond a point on either side of it, and σ never runs back
+        for i in 0..=4000 {
+            let t = 4.0 * i as f64 / 4000.0;
+            let (q, _) = at(&path, t);
+            let k = times.partition_point(|&x| x <= t).clamp(1, 4) - 1;
+            for j in 0..3 {
+                let (lo, hi) = (points[k][j].min(points[k + 1][j]), points[k][j].max(points[k + 1][j]));
+                assert!(q[j] >= lo - 1e-12 && q[j] <= hi + 1e-12, "t = {t}, joint {j}: {} outside [{lo}, {hi}]", q[j]);
+            }
+            let u = (t - times[k]) / (times[k + 1] - times[k]);
+            assert!(p.timing(k, u, times[k + 1] - times[k]).1 >= -1e-12, "σ runs back at t = {t}");
+        }
+        // rates are the derivative of the joints everywhere
+        for t in [0.3, 0.9, 1.4, 2.2, 2.7, 3.6] {
+            let ((a, _), (b, _), (_, rate)) = (at(&path, t - h), at(&path, t + h), at(&path, t));
+            for j in 0..3 {
+                assert!(((b[j] - a[j]) / (2.0 * h) - rate[j]).abs() < 1e-7, "t = {t}, joint {j}");
+            }
+        }
+    }
+
+    #[test]
+    fn the_timing_does_not_bend_the_path() {
+        // the same points timed evenly and unevenly trace the same curve: on each segment
+        // the point reached at σ − k = w is the same whatever the times
+        let (even, uneven) = (through_path(vec![0.0, 1.0, 2.0, 3.0, 4.0]), through_path(vec![0.0, 0.4, 2.0, 2.3, 5.0]));
+        let spans = |path: &ArmPath| {
+            let ArmPath::Quintic { times, .. } = path else { unreachable!() };
+            times.windows(2).map(|w| w[1] - w[0]).collect::<Vec<f64>>()
+        };
+        let (se, su) = (spans(&even), spans(&uneven));
+        for k in 0..4 {
+            for i in 1..10 {
+                let u = i as f64 / 10.0;
+                let w = passing(&even).timing(k, u, se[k]).0;
+                // the uneven path's u at the same w, by bisection (σ never runs back)
+                let (mut lo, mut hi) = (0.0, 1.0);
+                for _ in 0..60 {
+                    let mid = 0.5 * (lo + hi);
+                    if passing(&uneven).timing(k, mid, su[k]).0 < w { lo = mid } else { hi = mid }
+                }
+                let (mut a, mut b, mut r) = (vec![0.0; 3], vec![0.0; 3], vec![0.0; 3]);
+                even.write_on(k, u, true, &[0, 1, 2], &mut a, &mut r);
+                uneven.write_on(k, 0.5 * (lo + hi), true, &[0, 1, 2], &mut b, &mut r);
+                for j in 0..3 {
+                    assert!((a[j] - b[j]).abs() < 1e-9, "segment {k}, w = {w}, joint {j}: {} against {}", a[j], b[j]);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn evenly_timed_points_on_a_straight_run_are_passed_at_constant_speed() {
+        let times: Vec<f64> = (0..6).map(|k| k as f64).collect();
+        let points: Vec<Vec<f64>> = (0..6).map(|k| vec![0.2 * k as f64]).collect();
+        let path = ArmPath::joint_points(times, points, Some(&[0, 5]));
+        let (mut q, mut q_dot) = (vec![0.0], vec![0.0]);
+        for t in [1.0, 1.3, 2.5, 3.7, 4.0] {
+            path.write(t, true, &[0], &mut q, &mut q_dot);
+            assert!((q_dot[0] - 0.2).abs() < 1e-14 && (q[0] - 0.2 * t).abs() < 1e-14, "t = {t}: {q:?} {q_dot:?}");
+        }
+        // from rest to the run's rate the quintic Hermite peaks at 1.512 times it, at u = 0.6
+        // (the samples find it within their spacing)
+        let peak = path.peak_rates()[0][0];
+        let at_06 = 0.2 * (18.0 * 0.36 - 32.0 * 0.216 + 15.0 * 0.1296);
+        assert!(peak <= at_06 + 1e-12 && peak > at_06 * (1.0 - 1e-4), "{peak} against {at_06}");
+        // at rest at every point, the quintic's 1.875 times the mean
+        let rests = ArmPath::joint_points(vec![0.0, 1.0], vec![vec![0.0], vec![0.2]], None);
+        assert!((rests.peak_rates()[0][0] - 1.875 * 0.2).abs() < 1e-12);
     }
 
     #[test]

@@ -628,7 +628,8 @@ impl Kernel for Rows<'_> {
                 let above = if j + 1 < grid.nz { &removed[(j + 1) * stride..(j + 1) * stride + ny] } else { row };
                 open_space(&mut open[ia..n], ia, row, below, above);
             }
-            open[n..ib].fill(f64::NEG_INFINITY);
+            // (the padding beyond the grid holds no rock: no chord there is buried)
+            open[n..ib].fill(f64::INFINITY);
             let (_, zc) = grid.cell_centre(0, j);
             let bj = j / BLOCK;
             for p in covering() {
@@ -1369,6 +1370,25 @@ mod tests {
         assert_eq!(fresh.cut(&model, &none, &a, &a), Cut::default(), "a drum of no size");
         let other = RockModel::build(&RockSpec { cell: 0.05, ..RockSpec::default() }, X0, (-2.0, 2.0), (0.0, 3.0));
         assert_eq!(fresh.cut(&other.unwrap(), &DRUM, &b, &b), Cut::default(), "another model's face");
+    }
+
+    /// A drum sumped half into the face at the grid's edge, its axis along x: beyond the
+    /// edge is no rock, so it reaches only the rock from the open face, as it does away
+    /// from the edge (no chord of it is buried), and cuts as deep as its far end.
+    #[test]
+    fn a_drum_over_the_edge_of_the_grid_reaches_the_rock_from_the_open_face() {
+        let model = model(vec![]);
+        let grid = model.grid;
+        let sumped = Rotation3::from_axis_angle(&Vector3::y_axis(), FRAC_PI_2);
+        let edge = grid.y0 + grid.ny as f64 * grid.cell;
+        assert!(grid.ny % BLOCK != 0, "the grid's rows end inside a block ({} cells)", grid.ny);
+        for y in [0.0, edge] {
+            let mut face = Face::new(&model);
+            let at = pose([X0, y, 1.5], sumped);
+            let cut = face.cut(&model, &DRUM, &at, &at);
+            assert_eq!(cut.buried, 0.0, "at y = {y}: no chord is buried");
+            assert!((cut.depth - DRUM.half_length).abs() < 1e-12, "at y = {y}: depth {}", cut.depth);
+        }
     }
 
     /// One call over 0.9 m and a 40° turn (140 sub-poses), against the same path in

@@ -1381,7 +1381,7 @@ mod tests {
         let grid = model.grid;
         let sumped = Rotation3::from_axis_angle(&Vector3::y_axis(), FRAC_PI_2);
         let edge = grid.y0 + grid.ny as f64 * grid.cell;
-        assert!(grid.ny % BLOCK != 0, "the grid's rows end inside a block ({} cells)", grid.ny);
+        assert!(!grid.ny.is_multiple_of(BLOCK), "the grid's rows end inside a block ({} cells)", grid.ny);
         for y in [0.0, edge] {
             let mut face = Face::new(&model);
             let at = pose([X0, y, 1.5], sumped);

@@ -112,6 +112,16 @@ pub struct Closest {
     pub other_point: [f64; 3],
 }
 
+/// A [`Closest`] by its pair's index, as the monitor keeps it during a run.
+#[derive(Clone, Copy, Debug)]
+struct Nearest {
+    pair: usize,
+    distance: f64,
+    t: f64,
+    point: [f64; 3],
+    other_point: [f64; 3],
+}
+
 /// The smallest distances at one control step.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ClearanceSample {
@@ -248,6 +258,11 @@ pub struct Monitor {
     world: Vec<Pose>,
     centers: Vec<Vector>,
     report: MonitorReport,
+    /// Per kind of pair (`Between::ALL` order), the closest pair so far; named in the
+    /// report when the run ends, so that a new minimum copies no names.
+    nearest: [Option<Nearest>; 3],
+    /// The rock search's queue.
+    rock_search: rock::Search,
     last_t: f64,
     /// The smallest bounding radius of a link shape, m.
     smallest_radius: f32,
@@ -431,6 +446,8 @@ impl Monitor {
             moved: vec![0.0; n],
             centers: vec![Vector::ZERO; n],
             report: MonitorReport::default(),
+            nearest: [None; 3],
+            rock_search: rock::Search::default(),
             last_t: 0.0,
             tips: robot.tips,
         }
@@ -442,7 +459,8 @@ impl Monitor {
         let mut best = (below, Vector::ZERO, Vector::ZERO);
         for &(i, _) in &self.pairs[p].shapes {
             self.report.queries += 1;
-            if let Some(found) = rock::distance(face, &*self.shapes[i].shape, &self.world[i], best.0) {
+            let (shape, pose) = (&*self.shapes[i].shape, &self.world[i]);
+            if let Some(found) = rock::distance(face, shape, pose, best.0, &mut self.rock_search) {
                 best = found;
             }
         }
@@ -658,7 +676,7 @@ impl Monitor {
             let between = self.pairs[p].between;
             let k = between as usize;
             let clearance = self.clearance[k];
-            let best_so_far = self.report.min(between).map_or(f32::INFINITY, |c| c.distance as f32);
+            let best_so_far = self.nearest[k].map_or(f32::INFINITY, |c| c.distance as f32);
             let cutting = self.pairs[p].cutting;
             let against_rock = self.pairs[p].b == ROCK;
             // how far it must be looked at: the clearance, and the minima it could lower
@@ -707,15 +725,8 @@ impl Monitor {
             let exact = needed && !(against_rock && dist >= threshold);
             let counts = !cutting || dist > 0.0;
             if (exact || swept.is_some()) && dist < best_so_far && counts {
-                let closest = Closest {
-                    distance: dist as f64,
-                    t: at,
-                    link: self.link_names[self.pairs[p].a].clone(),
-                    other: self.other_name(p),
-                    point: to_f64(pa),
-                    other_point: to_f64(pb),
-                };
-                *self.report.min_mut(between) = Some(closest);
+                self.nearest[k] =
+                    Some(Nearest { pair: p, distance: dist as f64, t: at, point: to_f64(pa), other_point: to_f64(pb) });
             }
             if counts && dist < step_min[k] {
                 step_min[k] = dist;
@@ -831,6 +842,16 @@ impl Monitor {
                     self.report.events.push(open);
                 }
             }
+        }
+        for (between, nearest) in Between::ALL.into_iter().zip(self.nearest) {
+            *self.report.min_mut(between) = nearest.map(|n| Closest {
+                distance: n.distance,
+                t: n.t,
+                link: self.link_names[self.pairs[n.pair].a].clone(),
+                other: self.other_name(n.pair),
+                point: n.point,
+                other_point: n.other_point,
+            });
         }
         self.report.events.sort_by(|a, b| {
             a.start.total_cmp(&b.start).then(a.kind.cmp(&b.kind)).then(a.link.cmp(&b.link)).then(a.other.cmp(&b.other))

@@ -48,11 +48,24 @@ impl Ord for Node {
     }
 }
 
+/// The queue of a search, kept from one query to the next so that a query allocates
+/// nothing once it has grown.
+#[derive(Default)]
+pub struct Search {
+    heap: std::collections::BinaryHeap<Node>,
+}
+
 /// The signed distance from `shape` at `pose` to the face's rock, with the closest points
 /// (on the shape, on the rock), if it is below `below`; `None`: at least `below` away.
 /// A best-first search: blocks of 64 × 64 cells, then their blocks of 8 × 8, then cells,
 /// each bounded by the box of its least surface; parry's exact query on a cell's column.
-pub fn distance(face: &Face, shape: &dyn Shape, pose: &Pose, below: f32) -> Option<(f32, Vector, Vector)> {
+pub fn distance(
+    face: &Face,
+    shape: &dyn Shape,
+    pose: &Pose,
+    below: f32,
+    search: &mut Search,
+) -> Option<(f32, Vector, Vector)> {
     let grid = *face.grid();
     let aabb = shape.compute_aabb(pose);
     let margin = below.max(0.0) as f64;
@@ -81,7 +94,8 @@ pub fn distance(face: &Face, shape: &dyn Shape, pose: &Pose, below: f32) -> Opti
         j0: r.j0.max(rect.j0),
         j1: r.j1.min(rect.j1),
     };
-    let mut heap = std::collections::BinaryHeap::new();
+    let heap = &mut search.heap;
+    heap.clear();
     // a block of one surface is a single column: no need to look into it
     let level_of = |level: i8, least: f64, greatest: f64| if greatest - least < FLAT { -1 } else { level };
     for (cells, least, greatest) in face.blocks(1, rect) {

@@ -19,10 +19,10 @@ use std::path::Path;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use dacr::io::output::Staging;
+use dacr::output::summary::Summary;
 use dacr::scenario::Scenario;
 use dacr::sim::model::Model;
 use dacr::sim::monitor::{Monitor, pose_to_f32};
-use dacr::sim::summary::Summary;
 
 /// `mode2.ron` at a 10 ms physics step (the monitor's figures are per check at it).
 fn mode2_at_10_ms() -> Model {
@@ -39,10 +39,10 @@ fn scenario(c: &mut Criterion) {
         b.iter(|| {
             let file = Scenario::load(Path::new("scenarios/mode2.ron"), &[]).unwrap();
             let model = Model::build(&file).unwrap();
-            let staging = Staging::prepare(&out, dacr::sim::outputs::expected_size(&model)).unwrap();
+            let staging = Staging::prepare(&out, dacr::output::files::expected_size(&model)).unwrap();
             let run = dacr::sim::run(&model, &mut |_| {});
             let summary = Summary::of(&model, &run);
-            dacr::sim::outputs::write(&model, &run, &summary, &staging, true).unwrap();
+            dacr::output::files::write(&model, &run, &summary, &staging, true).unwrap();
             black_box(staging.commit().unwrap());
         })
     });

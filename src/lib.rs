@@ -11,8 +11,10 @@ pub mod robot;
 pub mod shipped;
 /// RON file (+ `--set`) ⇒ `Scenario`, and the robot it names.
 pub mod scenario;
-/// `Scenario` ⇒ `Model` ⇒ the loop (trajectory, controller, plant, monitor) ⇒ `Run` ⇒ outputs.
+/// `Scenario` ⇒ `Model` ⇒ the loop (trajectory, controller, plant, rock, loads, monitor) ⇒ `Run`.
 pub mod sim;
+/// (`Model`, `Run`) ⇒ `Summary`, figures, report.html and the files of the output folder.
+pub mod output;
 /// (Robot, spec) ⇒ the associated workspace (Algorithm 1, exact grids) ⇒ sections ⇒ report.
 pub mod workspace;
 /// A laneway section ⇒ a cutting cycle written as a scenario, verified by running it.

@@ -104,7 +104,7 @@ fn removed_until(run: &dacr::sim::Run, t: f64) -> [f64; 2] {
 fn assert_cuts_coal_before_and_carries_the_loads(
     model: &Model,
     run: &dacr::sim::Run,
-    summary: &dacr::sim::summary::Summary,
+    summary: &dacr::output::summary::Summary,
     contact: f64,
 ) {
     let rock = model.scenario.rock.as_ref().expect("a rock");
@@ -138,7 +138,7 @@ fn assert_both_drums_in_the_rock_at(run: &dacr::sim::Run, t: f64) {
 
 /// Runs a model whose plan brings the heads together and checks that the run's first
 /// collision is the plan's: the same two links, within 0.1 s of its time.
-fn run_to_the_plans_head_contact(model: &Model) -> (dacr::sim::Run, dacr::sim::summary::Summary) {
+fn run_to_the_plans_head_contact(model: &Model) -> (dacr::sim::Run, dacr::output::summary::Summary) {
     let (t_predicted, a, b) = predicted_first_contact(model, 0.01).expect("the plan brings the heads together");
     let (run, summary) = run_and_summarise(model);
     assert_eq!(run.outcome, Outcome::Completed);

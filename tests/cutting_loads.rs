@@ -220,7 +220,8 @@ fn in_air_no_load_acts_and_mode2_moves_as_it_does_without_loads() {
     assert_eq!(within(&mut json), Some(serde_json::Value::Bool(true)), "loads on, nothing overloaded");
     assert_eq!(within(&mut bare_json), Some(serde_json::Value::Null), "loads off: not judged");
     assert_eq!(json, bare_json, "summary.json but the loads block");
-    let (a, b) = (dacr::sim::outputs::timeseries_csv(&with, &run), dacr::sim::outputs::timeseries_csv(&without, &bare));
+    let (a, b) =
+        (dacr::output::files::timeseries_csv(&with, &run), dacr::output::files::timeseries_csv(&without, &bare));
     for (k, (line, bare_line)) in a.lines().zip(b.lines()).enumerate() {
         assert!(line.starts_with(bare_line), "timeseries.csv line {k}: the existing columns are unchanged");
     }
@@ -232,8 +233,8 @@ fn the_same_seed_gives_byte_identical_outputs_with_loads() {
     let outputs = || {
         let (run, summary) = run_and_summarise(&model);
         (
-            dacr::sim::outputs::timeseries_csv(&model, &run),
-            dacr::sim::outputs::events_csv(&model, &run),
+            dacr::output::files::timeseries_csv(&model, &run),
+            dacr::output::files::events_csv(&model, &run),
             serde_json::to_string_pretty(&summary).unwrap(),
         )
     };
@@ -259,13 +260,13 @@ fn the_paper_speed_into_coal_overloads_the_drives() {
         assert!(h.overload_steps > 0 && loads.drive_overload_count > 0, "head {arm}: drive overloads are events");
         assert!((h.peak_power_w - h.drive_power_w).abs() < 1e-6 * h.drive_power_w, "head {arm}: capped at 160 kW");
     }
-    let events = dacr::sim::outputs::events_csv(&model, &run);
+    let events = dacr::output::files::events_csv(&model, &run);
     assert!(events.lines().any(|l| l.contains(",drive_overload,load,left_cutter,")), "events.csv lists them");
     assert_eq!(loads.overload_count, loads.drive_overload_count + loads.effort_limit_count);
 }
 
 /// The hard band: (relative run, joint-space run) with their summaries.
-fn hard_band() -> [(Model, dacr::sim::Run, dacr::sim::summary::Summary); 2] {
+fn hard_band() -> [(Model, dacr::sim::Run, dacr::output::summary::Summary); 2] {
     ["controller.law=Relative", "controller.law=JointSpace"].map(|law| {
         let model = scenario_model("hard_band.ron", &[law]);
         let (run, summary) = run_and_summarise(&model);

@@ -171,8 +171,8 @@ fn load_build_and_run(text: &str, file: &Path, steps: usize) -> Result<(), Strin
         {
             return Err(format!("a caught panic does not name the input: {cause}"));
         }
-        let _ = dacr::sim::summary::Summary::of(&model, &run);
-        let _ = dacr::sim::outputs::timeseries_csv(&model, &run);
+        let _ = dacr::output::summary::Summary::of(&model, &run);
+        let _ = dacr::output::files::timeseries_csv(&model, &run);
         Ok(())
     })
     .and_then(|r| r)

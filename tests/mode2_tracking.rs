@@ -103,7 +103,7 @@ fn the_shipped_physics_step_agrees_with_a_1_ms_step_within_2_percent_or_1_mm_and
     assert_eq!((coarse.physics_step_s, fine.physics_steps), (0.1, 46_000));
     let (a, b) = (coarse.convergence_step.unwrap(), fine.convergence_step.unwrap());
     assert!(a.abs_diff(b) <= 1, "convergence at step {a} with 100 ms, {b} with 1 ms");
-    let figures = |s: &dacr::sim::summary::Summary| {
+    let figures = |s: &dacr::output::summary::Summary| {
         let mut m: Vec<(String, f64)> = s.joint_rmse.iter().map(|(k, v)| (k.clone(), *v)).collect();
         m.push(("max |e_p| after step 100".into(), s.max_relative_error_after_step_100_m.unwrap()));
         m.push(("max rotation error after step 100".into(), s.max_rotation_error_after_step_100_rad.unwrap()));

@@ -19,7 +19,7 @@ fn timeseries_events_and_summary_times_are_written_on_their_steps() {
     let (run, summary) = common::run_and_summarise(&model);
     assert!(summary.collision_count > 0, "the scenario collides");
 
-    let timeseries = dacr::sim::outputs::timeseries_csv(&model, &run);
+    let timeseries = dacr::output::files::timeseries_csv(&model, &run);
     for (k, line) in timeseries.lines().skip(1).enumerate() {
         let t = line.split(',').nth(1).unwrap();
         // k / 10 as a decimal: 0, 0.1, ..., 45.8
@@ -27,7 +27,7 @@ fn timeseries_events_and_summary_times_are_written_on_their_steps() {
         assert_eq!(t, expected, "timeseries.csv, control step {k}");
     }
 
-    let events = dacr::sim::outputs::events_csv(&model, &run);
+    let events = dacr::output::files::events_csv(&model, &run);
     assert!(events.lines().count() > 1, "events to check");
     for line in events.lines().skip(1) {
         let cells: Vec<&str> = line.split(',').collect();

@@ -51,7 +51,7 @@ fn a_path_through_a_singular_pose_completes_without_nan_and_records_the_smallest
         run.samples.iter().map(|s| (s.min_singular_value, s.step)).min_by(|a, b| a.0.total_cmp(&b.0)).unwrap();
     assert!((39..=41).contains(&step), "lowest singular value {lowest} at step {step}");
     assert_eq!(summary.min_singular_value, lowest);
-    let csv = dacr::sim::outputs::timeseries_csv(&model, &run);
+    let csv = dacr::output::files::timeseries_csv(&model, &run);
     assert!(csv.lines().next().unwrap().split(',').any(|c| c == "min_singular_value"));
     // and the S path runs through exactly rank-deficient poses (both arms ahead) likewise
     let (mode2, s2) = run_and_summarise(&scenario_model("mode2.ron", &[]));
@@ -154,8 +154,8 @@ fn the_same_scenario_gives_the_same_bytes_run_twice_in_parallel_and_inside_a_swe
     // two runs in the threads of one process
     let model = scenario_model("collision_synchronous_swing.ron", &[]);
     let (x, y) = std::thread::scope(|s| {
-        let x = s.spawn(|| dacr::sim::outputs::timeseries_csv(&model, &dacr::sim::run(&model, &mut |_| {})));
-        let y = s.spawn(|| dacr::sim::outputs::timeseries_csv(&model, &dacr::sim::run(&model, &mut |_| {})));
+        let x = s.spawn(|| dacr::output::files::timeseries_csv(&model, &dacr::sim::run(&model, &mut |_| {})));
+        let y = s.spawn(|| dacr::output::files::timeseries_csv(&model, &dacr::sim::run(&model, &mut |_| {})));
         (x.join().unwrap(), y.join().unwrap())
     });
     assert_eq!(x, y);

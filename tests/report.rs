@@ -7,8 +7,8 @@ mod common;
 use std::path::Path;
 
 use common::{dacr, repo_path, run_and_summarise, scenario_model, scratch};
+use dacr::output::report::{Verdict, checks};
 use dacr::sim::loads::Overload;
-use dacr::sim::report::{Verdict, checks};
 
 fn ok(output: &std::process::Output) -> String {
     let text = format!("{}{}", String::from_utf8_lossy(&output.stdout), String::from_utf8_lossy(&output.stderr));
@@ -205,7 +205,7 @@ fn every_check_that_applies_to_a_shipped_scenario_shows_in_its_report() {
             (loaded + usize::from(loads), cut + usize::from(removed > 0.0), walled + usize::from(laneway));
 
         // and the page shows each row and counts them in its verdict
-        let page = dacr::sim::outputs::report_html(&model, &run, &summary);
+        let page = dacr::output::files::report_html(&model, &run, &summary);
         let table = &page[page.find("<h2>Checks</h2>").expect("the checks")..];
         let table = &table[..table.find("</table>").unwrap()];
         for v in &verdicts {
@@ -235,7 +235,7 @@ fn a_plan_whose_drum_drives_are_overloaded_fails_its_overload_check() {
     assert_eq!((overloads.value.clone(), overloads.pass), (drive.to_string(), Some(false)), "{drive} episodes");
     let at_limit = row(&verdicts, "joints at their effort limit").expect("the effort row");
     assert_eq!((at_limit.value.clone(), at_limit.pass), (effort.to_string(), Some(effort == 0)));
-    let page = dacr::sim::outputs::report_html(&weak, &run, &summary);
+    let page = dacr::output::files::report_html(&weak, &run, &summary);
     let verdict = &page[page.find("checks fail: ").expect("a failing verdict")..];
     assert!(verdict[..verdict.find("</p>").unwrap()].contains("drum drive overloads"), "the verdict names it");
     // and its rates are the path's geometry, not what such drives could cut

@@ -247,6 +247,6 @@ fn a_face_the_drums_never_reach_has_no_forming_quality() {
     // summary.json writes them null, and the report judges no underbreak
     let json = serde_json::to_value(&summary).unwrap();
     assert_eq!(json["cutting"]["underbreak_max_m"], serde_json::Value::Null);
-    let checks = dacr::sim::report::checks(&summary);
+    let checks = dacr::output::report::checks(&summary);
     assert!(checks.iter().all(|v| v.name != "underbreak"), "{:?}", checks.iter().map(|v| v.name).collect::<Vec<_>>());
 }

@@ -8,10 +8,10 @@ use std::time::Instant;
 use anyhow::Result;
 use dacr::ScenarioError;
 use dacr::io::output::Staging;
+use dacr::output::summary::Summary;
 use dacr::scenario::{Scenario, ScenarioFile};
 use dacr::sim::Outcome;
 use dacr::sim::model::Model;
-use dacr::sim::summary::Summary;
 
 #[derive(clap::Args)]
 pub struct ScenarioArgs {
@@ -127,7 +127,7 @@ pub fn run(args: &ScenarioArgs) -> Result<ExitCode> {
     let source = load(&args.file, &args.set, "scenario")?;
     let model = Model::build(&source)?;
     let target = args.out.clone().unwrap_or_else(|| model.output.clone());
-    let staging = Staging::prepare(&target, dacr::sim::outputs::expected_size(&model))?;
+    let staging = Staging::prepare(&target, dacr::output::files::expected_size(&model))?;
     let loaded = start.elapsed().as_secs_f64();
     // what runs: the scenario's name and the overrides that changed it
     let what = shown_run(&model.name, &args.set);
@@ -162,7 +162,7 @@ pub fn run(args: &ScenarioArgs) -> Result<ExitCode> {
     // outputs, swapped in whole
     let write_start = Instant::now();
     let summary = Summary::of(&model, &run).with_overrides(&args.set);
-    if let Err(e) = dacr::sim::outputs::write(&model, &run, &summary, &staging, !args.no_report) {
+    if let Err(e) = dacr::output::files::write(&model, &run, &summary, &staging, !args.no_report) {
         staging.abandon();
         return Err(e.into());
     }
@@ -204,7 +204,7 @@ pub fn run(args: &ScenarioArgs) -> Result<ExitCode> {
                 summary.sim_time_s,
                 summary.physics_steps,
                 timing.total_s,
-                dacr::sim::report::cutting_outcome(&summary).replace('³', "3").replace('²', "2"),
+                dacr::output::report::cutting_outcome(&summary).replace('³', "3").replace('²', "2"),
                 out.display()
             );
             let failures: Vec<String> = {

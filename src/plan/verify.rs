@@ -12,18 +12,18 @@
 use std::path::Path;
 
 use crate::io::error::ScenarioError;
+use crate::output::summary::Summary;
 use crate::scenario::Scenario;
 use crate::sim::loads::Overload;
 use crate::sim::model::Model;
 use crate::sim::run::{Outcome, run};
-use crate::sim::summary::Summary;
 
 /// The control step by which the relative position must have converged (the report's).
-pub const MAX_CONVERGENCE_STEP: usize = crate::sim::report::CONVERGENCE_WITHIN_STEPS as usize;
+pub const MAX_CONVERGENCE_STEP: usize = crate::output::report::CONVERGENCE_WITHIN_STEPS as usize;
 
 /// The largest |e_p| a followed plan may show from control step 100 on, m (the
 /// convergence threshold).
-pub const MAX_TRACKING_ERROR_M: f64 = crate::sim::summary::CONVERGENCE_THRESHOLD_M;
+pub const MAX_TRACKING_ERROR_M: f64 = crate::output::summary::CONVERGENCE_THRESHOLD_M;
 
 /// The longest physics step the check runs at, s: the cheapest whose figures agree with a
 /// 1 ms run's within 1 mm on the planned 5.2 x 4 m cycle (docs/performance.md).

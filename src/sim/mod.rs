@@ -1,11 +1,11 @@
-//! `Model` ⇒ `Run` ⇒ outputs: the physics co-simulation of one scenario.
+//! `Model` ⇒ `Run`: the physics co-simulation of one scenario.
 //!
 //! The scenario is checked once into the immutable `Model` (robot, plan, controller,
 //! laneway, clearances); the loop then owns everything that changes: every control step
 //! the plant (rapier) is read, the reference taken from the trajectory, the controller
 //! (Eq. 10) sets the joint motors, the physics steps with the monitor (parry) checking
-//! every physics step, and a sample is recorded. The `Run` becomes a `Summary` and the
-//! files of the output folder.
+//! every physics step, and a sample is recorded. The output stage ([`crate::output`]) turns
+//! the `Run` into a `Summary` and the files of the output folder.
 //!
 //! In data-flow order:
 //! - [`clock`]: step index ⇒ time, the decimal each step is
@@ -21,10 +21,6 @@
 //! - [`loads`]: (face, drum poses and velocities) ⇒ the picks' loads on the heads in the physics, efforts, overloads
 //! - [`monitor`]: link poses (and the face) ⇒ arm–arm, arm–platform and arm–wall events and minima
 //! - [`run`]: `Model` ⇒ `Run`, the loop
-//! - [`summary`]: `Run` ⇒ `Summary`, the figures a run is judged by
-//! - [`cutting_figures`]: a run's rock ⇒ the face's depth map, the section cut, the volume removed
-//! - [`outputs`]: (`Run`, `Summary`) ⇒ time series, events, summary.json and figures
-//! - [`report`]: (`Run`, `Summary`) ⇒ report.html: checks, figures, episodes and the 3-D replay
 
 pub mod clock;
 pub mod model;
@@ -38,9 +34,5 @@ pub mod cutting;
 pub mod loads;
 pub mod monitor;
 pub mod run;
-pub mod summary;
-pub mod cutting_figures;
-pub mod outputs;
-pub mod report;
 
 pub use run::{Outcome, Run, Sample, run};

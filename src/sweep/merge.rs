@@ -392,7 +392,7 @@ fn write_report(dir: &Path, plan: &PlanInfo, rows: &[Row]) -> Result<(), SweepEr
         figures.push(("collision_free_region.svg".to_string(), svg));
     }
     // the page of it all: the runs, judged, and the figures
-    staging.write(crate::sim::report::FILE_NAME, super::report::html(dir, plan, rows, &figures).as_bytes())?;
+    staging.write(crate::output::report::FILE_NAME, super::report::html(dir, plan, rows, &figures).as_bytes())?;
     staging.commit()?;
     Ok(())
 }

@@ -12,8 +12,8 @@ use serde::Deserialize as _;
 use super::PlanInfo;
 use super::row::Row;
 use crate::io::html::{self, Cell};
-use crate::sim::report::Verdict;
-use crate::sim::summary::Summary;
+use crate::output::report::Verdict;
+use crate::output::summary::Summary;
 
 /// Most runs listed in the page's table (results.csv has them all).
 pub const MAX_RUN_ROWS: usize = 5000;
@@ -50,7 +50,7 @@ pub(super) fn html(dir: &Path, plan: &PlanInfo, rows: &[Row], figures: &[(String
         .iter()
         .map(|r| {
             let summary = r.summary.as_ref()?;
-            Some(Summary::deserialize(summary).map(|s| crate::sim::report::checks(&s)).map_err(|e| e.to_string()))
+            Some(Summary::deserialize(summary).map(|s| crate::output::report::checks(&s)).map_err(|e| e.to_string()))
         })
         .collect();
     let passing = rows
@@ -93,9 +93,9 @@ pub(super) fn html(dir: &Path, plan: &PlanInfo, rows: &[Row], figures: &[(String
         .take(MAX_RUN_ROWS)
         .map(|(row, verdicts)| {
             let id = &row.entry.id;
-            let report = dir.join("runs").join(id).join(crate::sim::report::FILE_NAME);
+            let report = dir.join("runs").join(id).join(crate::output::report::FILE_NAME);
             let mut cells = vec![if report.is_file() {
-                Cell::link(id, format!("../runs/{id}/{}", crate::sim::report::FILE_NAME))
+                Cell::link(id, format!("../runs/{id}/{}", crate::output::report::FILE_NAME))
             } else {
                 Cell::text(id)
             }];

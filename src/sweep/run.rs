@@ -8,10 +8,10 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use super::{ManifestEntry, RunRecord, RunResult, SweepDir, SweepError};
 use crate::io::output::Staging;
+use crate::output::summary::Summary;
 use crate::scenario::{Scenario, ScenarioFile};
 use crate::sim::Outcome;
 use crate::sim::model::Model;
-use crate::sim::summary::Summary;
 
 /// Which runs of the manifest a process takes: run i belongs to shard i mod `count`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -144,11 +144,11 @@ fn execute(dir: &SweepDir, base: &Scenario, entry: &ManifestEntry, program: &str
         }
         let run = crate::sim::run(&model, &mut |_| {});
         let summary = Summary::of(&model, &run).with_overrides(&overrides_of(entry));
-        let report = options.reports.then(|| crate::sim::outputs::report_html(&model, &run, &summary));
+        let report = options.reports.then(|| crate::output::files::report_html(&model, &run, &summary));
         Ok::<_, String>((
             summary,
-            crate::sim::outputs::events_csv(&model, &run),
-            crate::sim::outputs::timeseries_csv(&model, &run),
+            crate::output::files::events_csv(&model, &run),
+            crate::output::files::timeseries_csv(&model, &run),
             run.outcome,
             report,
         ))
@@ -224,7 +224,7 @@ fn write(dir: &SweepDir, outcomes: &Outcomes) -> Result<(), SweepError> {
         staging.write("timeseries.csv", timeseries.as_bytes())?;
     }
     if let Some(report) = &outcomes.report {
-        staging.write(crate::sim::report::FILE_NAME, report.as_bytes())?;
+        staging.write(crate::output::report::FILE_NAME, report.as_bytes())?;
     }
     // run.json last, with the hashes of what it vouches for: with it the run counts as done
     let record = serde_json::to_string_pretty(&record).expect("a record serialises") + "\n";
@@ -318,7 +318,7 @@ pub fn run_shard_with(
                 // failed before it simulated has nothing to report)
                 let run_dir = folder.run(&entry.id);
                 let reported = !options.reports
-                    || run_dir.join(crate::sim::report::FILE_NAME).is_file()
+                    || run_dir.join(crate::output::report::FILE_NAME).is_file()
                     || !run_dir.join("summary.json").is_file();
                 if is_done(folder, entry, options.accept_mixed) && reported {
                     skipped.fetch_add(1, Ordering::Relaxed);

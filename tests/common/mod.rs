@@ -62,9 +62,9 @@ pub fn scenario_model(name: &str, overrides: &[&str]) -> dacr::sim::model::Model
 }
 
 /// Runs a model and summarises it.
-pub fn run_and_summarise(model: &dacr::sim::model::Model) -> (dacr::sim::Run, dacr::sim::summary::Summary) {
+pub fn run_and_summarise(model: &dacr::sim::model::Model) -> (dacr::sim::Run, dacr::output::summary::Summary) {
     let run = dacr::sim::run(model, &mut |_| {});
-    let summary = dacr::sim::summary::Summary::of(model, &run);
+    let summary = dacr::output::summary::Summary::of(model, &run);
     (run, summary)
 }
 

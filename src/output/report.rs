@@ -24,6 +24,7 @@ use serde::Serialize;
 
 use crate::io::html::{self, Cell};
 use crate::io::plot::PlotError;
+use crate::output::summary::Summary;
 use crate::robot::kinematics::{head_poses, link_poses};
 use crate::robot::{Arm, Geometry, Pose};
 use crate::scenario::SectionShape;
@@ -31,7 +32,6 @@ use crate::sim::Run;
 use crate::sim::laneway;
 use crate::sim::model::Model;
 use crate::sim::monitor::{Between, EventKind, Other};
-use crate::sim::summary::Summary;
 
 /// The replay viewer (three.js 0.187.0 and dacr's replay, minified; MIT), pasted into
 /// every report as it is. `viewer/build.sh` refuses a bundle holding `</script`,
@@ -664,7 +664,7 @@ pub fn cutting_outcome(summary: &Summary) -> String {
         _ => text += ", nothing cut open at the station",
     }
     if let Some(loads) = &summary.loads {
-        let share = |h: &&crate::sim::loads::HeadLoadSummary| h.peak_power_w / h.drive_power_w;
+        let share = |h: &&crate::output::loads::HeadLoadSummary| h.peak_power_w / h.drive_power_w;
         if let Some(drum) = loads.heads.iter().max_by(|a, b| share(a).total_cmp(&share(b))) {
             text += &format!("; drums at most {:.0} of {:.0} kW", drum.peak_power_w / 1e3, drum.drive_power_w / 1e3);
         }
@@ -820,7 +820,7 @@ pub fn page(
         .collect();
     body.push_str(&html::table(&["check", "this run", "required", "result"], &rows));
     body.push_str("<h2>Against the paper</h2>\n");
-    let labels: Vec<String> = crate::sim::summary::joint_labels(model).into_iter().map(|(_, l)| l).collect();
+    let labels: Vec<String> = crate::output::summary::joint_labels(model).into_iter().map(|(_, l)| l).collect();
     body.push_str(&html::table(&["figure", "this run", "paper"], &paper_rows(summary, &labels)));
     let _ = writeln!(body, "<p class=\"note\">The paper: {}.</p>", html::escape(summary.paper.note));
 
@@ -900,9 +900,9 @@ mod tests {
     use std::path::Path;
 
     use super::*;
+    use crate::output::files::report_html as html;
     use crate::scenario::Scenario;
     use crate::sim::Outcome;
-    use crate::sim::outputs::report_html as html;
     use serde_json::{Value, json};
 
     fn model(scenario: &str, set: &[&str]) -> Model {

@@ -9,15 +9,15 @@ use rayon::prelude::*;
 
 use crate::io::output::{ReportError, Staging};
 use crate::io::plot::{Panel, PlotError, Series, panels_svg, paths_3d_svg};
+use crate::output::summary::{CONVERGENCE_THRESHOLD_M, Summary, on_step, step_time};
 use crate::sim::Run;
 use crate::sim::model::Model;
-use crate::sim::summary::{CONVERGENCE_THRESHOLD_M, Summary, on_step, step_time};
 
 /// Bytes a run's outputs take, roughly, for the disk check before it starts (its
 /// report.html included).
 pub fn expected_size(model: &Model) -> usize {
     let columns = 3 * model.robot.ndofs() + 24;
-    model.control_steps * columns * 24 + 600_000 + crate::sim::report::expected_size(model)
+    model.control_steps * columns * 24 + 600_000 + crate::output::report::expected_size(model)
 }
 
 /// The time series, one row a control step.
@@ -39,7 +39,7 @@ pub fn timeseries_csv(model: &Model, run: &Run) -> String {
             let _ = write!(out, ",{arm}.removed_m3,{arm}.cut_depth_m,{arm}.contact_area_m2");
         }
     }
-    crate::sim::loads::timeseries_header(model, run, &mut out);
+    crate::output::loads::timeseries_header(model, run, &mut out);
     out.push('\n');
     for s in &run.samples {
         // the time from the step index, without the float noise of k × period
@@ -64,7 +64,7 @@ pub fn timeseries_csv(model: &Model, run: &Run) -> String {
                 let _ = write!(out, ",{},{},{}", h.volume, h.depth, h.contact_area);
             }
         }
-        crate::sim::loads::timeseries_row(model, run, s.step, &mut out);
+        crate::output::loads::timeseries_row(model, run, s.step, &mut out);
         out.push('\n');
     }
     out
@@ -94,7 +94,7 @@ pub fn events_csv(model: &Model, run: &Run) -> String {
         }
         out.push('\n');
     }
-    crate::sim::loads::events_rows(model, run, &mut out);
+    crate::output::loads::events_rows(model, run, &mut out);
     out
 }
 
@@ -108,7 +108,13 @@ type Drawer<'a> = dyn Fn(&Model, &Run) -> Drawn + Sync + 'a;
 /// run's, the episodes and the SVG figures (report.html).
 pub fn report_html(model: &Model, run: &Run, summary: &Summary) -> String {
     let figures = figures(model, run, summary);
-    crate::sim::report::page(model, run, summary, figures.as_deref(), &crate::sim::report::replay_block(model, run))
+    crate::output::report::page(
+        model,
+        run,
+        summary,
+        figures.as_deref(),
+        &crate::output::report::replay_block(model, run),
+    )
 }
 
 /// The paper's Figures 12–16 for this run (`summary` its summary), the clearances, the
@@ -123,10 +129,10 @@ pub fn figures(model: &Model, run: &Run, summary: &Summary) -> Result<Vec<(Strin
         &head_paths_figure,
         &clearance_figure,
         &|model, run| match &run.cutting {
-            Some(cutting) => crate::sim::cutting_figures::figures(model, cutting),
+            Some(cutting) => crate::output::cutting_figures::figures(model, cutting),
             None => Ok(Vec::new()),
         },
-        &|model, run| Ok(crate::sim::loads::figure(model, run)?.into_iter().collect()),
+        &|model, run| Ok(crate::output::loads::figure(model, run)?.into_iter().collect()),
     ];
     let drawn = drawers.par_iter().map(|draw| draw(model, run)).collect::<Result<Vec<_>, _>>()?;
     Ok(drawn.into_iter().flatten().collect())
@@ -300,7 +306,7 @@ pub fn write(model: &Model, run: &Run, summary: &Summary, staging: &Staging, rep
         || {
             rayon::join(
                 || figures(model, run, summary),
-                || report.then(|| crate::sim::report::replay_block(model, run)),
+                || report.then(|| crate::output::report::replay_block(model, run)),
             )
         },
         || (timeseries_csv(model, run), events_csv(model, run)),
@@ -315,8 +321,8 @@ pub fn write(model: &Model, run: &Run, summary: &Summary, staging: &Staging, rep
     json.push('\n');
     staging.write("summary.json", json.as_bytes())?;
     if let Some(replay) = replay {
-        let page = crate::sim::report::page(model, run, summary, Ok(&drawn), &replay);
-        staging.write(crate::sim::report::FILE_NAME, page.as_bytes())?;
+        let page = crate::output::report::page(model, run, summary, Ok(&drawn), &replay);
+        staging.write(crate::output::report::FILE_NAME, page.as_bytes())?;
     }
     Ok(())
 }

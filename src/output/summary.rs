@@ -144,7 +144,7 @@ pub struct Summary {
     pub paper: PaperFigures,
     /// The picks' loads, the drives' efforts and the overloads, with a rock and `loads` on.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub loads: Option<crate::sim::loads::LoadsSummary>,
+    pub loads: Option<crate::output::loads::LoadsSummary>,
 }
 
 /// A number that serde_json wrote as `null` because it was not finite: here only ever +∞.
@@ -215,7 +215,7 @@ pub struct CuttingSummary {
 }
 
 impl CuttingSummary {
-    fn of(model: &Model, run: &Run, loads: Option<&crate::sim::loads::LoadsSummary>) -> Option<CuttingSummary> {
+    fn of(model: &Model, run: &Run, loads: Option<&crate::output::loads::LoadsSummary>) -> Option<CuttingSummary> {
         let (rock, c) = (model.rock.as_ref()?, run.cutting.as_ref()?);
         let materials = rock.model.strata().materials();
         let mut by_material = BTreeMap::new();
@@ -318,7 +318,7 @@ impl Summary {
         };
         // times of the physics, on its steps
         let time = |t: f64| on_step(t, model.physics_step);
-        let loads = crate::sim::loads::LoadsSummary::of(model, run);
+        let loads = crate::output::loads::LoadsSummary::of(model, run);
         Summary {
             scenario: model.name.clone(),
             overrides: Vec::new(),

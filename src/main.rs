@@ -4,28 +4,9 @@ mod commands;
 
 use std::process::ExitCode;
 
-use clap::{Parser, Subcommand};
+use clap::Parser;
 
-#[derive(Parser)]
-#[command(name = "dacr", version, about = "Dual-arm cutting robot co-simulation for coal-mine laneways")]
-struct Cli {
-    #[command(subcommand)]
-    command: Command,
-}
-
-#[derive(Subcommand)]
-enum Command {
-    /// Run a scenario: the physics co-simulation of a cutting cycle, with its outputs.
-    Scenario(commands::scenario::ScenarioArgs),
-    /// Batch sweeps of scenarios: plan, run (a shard), merge; or all three here.
-    Sweep(commands::sweep::SweepArgs),
-    /// Both heads' positions, their relative pose, the relative Jacobian J_R and its singular values at one configuration.
-    Kinematics(commands::kinematics::KinematicsArgs),
-    /// The associated workspace of a scenario's robot: volumes in modes 1 and 2, and the sections it covers.
-    Workspace(commands::workspace::WorkspaceArgs),
-    /// The cutting cycle for a laneway section (the paper's Fig. 10), written as a scenario.
-    Plan(commands::plan::PlanArgs),
-}
+use commands::{Cli, Command};
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
@@ -60,7 +41,7 @@ fn main() -> ExitCode {
 mod tests {
     use clap::CommandFactory;
 
-    use super::Cli;
+    use crate::commands::Cli;
 
     /// Every argument of `command` and its subcommands, with the command's name.
     fn arguments(command: &clap::Command, name: String, out: &mut Vec<(String, clap::Arg)>) {

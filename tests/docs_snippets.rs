@@ -4,68 +4,17 @@
 
 mod common;
 
+use common::docs::{fenced, pages, shell_words};
 use common::repo_path;
 use dacr::scenario::Scenario;
 use dacr::sim::model::Model;
-
-/// The README and every page of docs/, with their names.
-fn pages() -> Vec<(String, String)> {
-    let mut pages = vec![("README.md".to_string(), std::fs::read_to_string(repo_path("README.md")).unwrap())];
-    let mut docs: Vec<_> = std::fs::read_dir(repo_path("docs")).unwrap().map(|e| e.unwrap().path()).collect();
-    docs.sort();
-    for path in docs.into_iter().filter(|p| p.extension().is_some_and(|e| e == "md")) {
-        let name = format!("docs/{}", path.file_name().unwrap().to_string_lossy());
-        pages.push((name, std::fs::read_to_string(&path).unwrap()));
-    }
-    pages
-}
-
-/// The fenced blocks of one language in a page: (first line, text).
-fn blocks(page: &str, language: &str) -> Vec<(usize, String)> {
-    let (mut found, mut open) = (Vec::new(), None::<(usize, String)>);
-    for (k, line) in page.lines().enumerate() {
-        match open.as_mut() {
-            None if line.trim() == format!("```{language}") => open = Some((k + 2, String::new())),
-            Some(_) if line.trim() == "```" => found.push(open.take().unwrap()),
-            Some((_, text)) => {
-                text.push_str(line);
-                text.push('\n');
-            }
-            None => {}
-        }
-    }
-    found
-}
-
-/// Splits a command's arguments as a shell would, for the single quotes the docs use.
-fn shell_words(text: &str) -> Vec<String> {
-    let (mut words, mut word, mut quoted, mut any) = (Vec::new(), String::new(), false, false);
-    for c in text.chars() {
-        match c {
-            '\'' => (quoted, any) = (!quoted, true),
-            ' ' if !quoted => {
-                if any {
-                    words.push(std::mem::take(&mut word));
-                }
-                any = false;
-            }
-            c => {
-                word.push(c);
-                any = true;
-            }
-        }
-    }
-    if any {
-        words.push(word);
-    }
-    words
-}
 
 #[test]
 fn every_ron_block_of_the_docs_reads_as_the_scenario_or_sweep_it_shows() {
     let mut read = 0;
     for (name, page) in pages() {
-        for (line, text) in blocks(&page, "ron") {
+        for block in fenced(&page).into_iter().filter(|b| b.language == "ron") {
+            let (line, text) = (block.line, block.text);
             let place = format!("{name}:{line}");
             let trimmed = text.trim_start();
             if trimmed.starts_with("Sweep(") {
@@ -100,7 +49,7 @@ fn every_set_override_in_the_docs_applies_to_the_shipped_mode2() {
             if !span.starts_with("--set ") {
                 continue;
             }
-            let words = shell_words(span);
+            let words = shell_words(span).unwrap_or_else(|e| panic!("{name}: {e}"));
             let overrides: Vec<String> =
                 words.chunks(2).filter(|w| w[0] == "--set" && w.len() == 2).map(|w| w[1].clone()).collect();
             // placeholders and the outcome line's own wording are no overrides to type

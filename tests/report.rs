@@ -19,10 +19,8 @@ fn ok(output: &std::process::Output) -> String {
 /// The replay document a report embeds.
 fn replay_of(report: &Path) -> serde_json::Value {
     let page = std::fs::read_to_string(report).unwrap_or_else(|e| panic!("{}: {e}", report.display()));
-    let open = "<script type=\"application/json\" id=\"dacr-replay\">";
-    let start = page.find(open).expect("the replay data") + open.len();
-    let end = start + page[start..].find("</script>").unwrap();
-    serde_json::from_str(&page[start..end]).unwrap()
+    let text = dacr::output::report::replay_document(&page).unwrap_or_else(|e| panic!("{}: {e}", report.display()));
+    serde_json::from_str(&text).unwrap()
 }
 
 #[test]
@@ -38,6 +36,11 @@ fn a_mode2_run_writes_a_report_under_2_mb_with_every_control_step_and_no_report_
     assert_eq!(data["face"]["x"], 7.5, "mode2.ron's laneway.face");
     let page = std::fs::read_to_string(&report).unwrap();
     assert!(page.contains("All 7 checks pass."), "mode2 passes every check");
+    // its drums never reach the face: the first screen states that nothing was cut open
+    // and shows no forming quality
+    assert!(page.contains("<div class=\"answer\">"), "the answer on the first screen");
+    assert!(page.contains("nothing cut open at the station"));
+    assert!(!page.contains("<b>underbreak</b>") && !page.contains("<b>overbreak</b>"));
     for figure in ["fig12_joint_rates.svg", "fig16_head_paths.svg", "clearance.svg"] {
         assert!(page.contains(&format!("<figcaption>{figure}</figcaption>")), "{figure} inline");
     }
@@ -240,9 +243,22 @@ fn a_plan_whose_drum_drives_are_overloaded_fails_its_overload_check() {
     assert!(verdict[..verdict.find("</p>").unwrap()].contains("drum drive overloads"), "the verdict names it");
     // and its rates are the path's geometry, not what such drives could cut
     assert_eq!(summary.cutting.as_ref().map(|c| c.rates_within_limits), Some(Some(false)), "40 kW drums");
+    // the first screen says so: the drum tile fails beside its 40 kW, the rate is marked
+    let tiles = dacr::output::report::answer(&summary, &verdicts);
+    let tile = |label: &str| tiles.iter().find(|t| t.label == label).unwrap_or_else(|| panic!("no {label} tile"));
+    assert_eq!(tile("drum power, peak").pass, Some(false));
+    assert!(tile("drum power, peak").limit.starts_with("of 40 kW"), "{:?}", tile("drum power, peak"));
+    assert_eq!(tile("excavation rate").limit, "beyond the drives' limits");
+    let removed = summary.cutting.as_ref().unwrap().removed_volume_m3;
+    assert_eq!(tile("cut").value, format!("{removed:.2} m³"));
+    assert!(page.contains("<div class=\"tile fail\"><b>drum power, peak</b>"), "drawn as failing");
 
     // at the plan's own 160 kW the same 20 s pass it
     let (_, shipped) = run_and_summarise(&scenario_model("plan_5p2x4.ron", &["duration=20.0"]));
     let verdicts = checks(&shipped);
     assert_eq!(row(&verdicts, "drum drive overloads").map(|v| v.pass), Some(Some(true)), "160 kW drums");
+    let tiles = dacr::output::report::answer(&shipped, &verdicts);
+    let drum = tiles.iter().find(|t| t.label == "drum power, peak").expect("the drum tile");
+    assert_eq!(drum.pass, Some(true));
+    assert!(drum.limit.starts_with("of 160 kW"), "{drum:?}");
 }

@@ -43,7 +43,9 @@ struct KinematicsReport {
     singular_values: Vec<f64>,
 }
 
-pub fn run(args: &KinematicsArgs) -> Result<ExitCode> {
+/// The robot and the joint values the arguments name, within the limits unless
+/// `--ignore-limits`: everything `run` checks before it evaluates.
+pub fn robot_and_q(args: &KinematicsArgs) -> Result<(Robot, Vec<f64>)> {
     let names =
         RobotNames { rail: args.rail.clone(), left_tip: args.left_tip.clone(), right_tip: args.right_tip.clone() };
     let robot = match &args.urdf {
@@ -56,6 +58,11 @@ pub fn run(args: &KinematicsArgs) -> Result<ExitCode> {
     {
         bail!("--q: {e}; pass --ignore-limits to evaluate it anyway");
     }
+    Ok((robot, q))
+}
+
+pub fn run(args: &KinematicsArgs) -> Result<ExitCode> {
+    let (robot, q) = robot_and_q(args)?;
     let kin = Kinematics::at(&robot, &q);
     let relative = kin.relative_pose();
     let j_r = kin.relative_jacobian();

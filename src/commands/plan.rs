@@ -84,7 +84,8 @@ fn parse_section(text: &str) -> Result<(f64, f64)> {
     Ok((number(w, "width")?, number(h, "height")?))
 }
 
-pub fn run(args: &PlanArgs) -> Result<ExitCode> {
+/// The plan the arguments ask for, checked: the inputs first, before any file is looked at.
+pub fn spec(args: &PlanArgs) -> Result<PlanSpec> {
     let (width, height) = parse_section(&args.section)?;
     let mut spec = PlanSpec::section(width, height);
     spec.arch_rise = args.arch.unwrap_or(0.0);
@@ -95,8 +96,13 @@ pub fn run(args: &PlanArgs) -> Result<ExitCode> {
     spec.max_lift_length = args.max_lift_length;
     spec.max_lift_angle = args.max_lift_angle.to_radians();
     spec.loads = !args.no_loads;
-    // the inputs first, before any file is looked at
     dacr::plan::check(&spec)?;
+    Ok(spec)
+}
+
+pub fn run(args: &PlanArgs) -> Result<ExitCode> {
+    let spec = spec(args)?;
+    let (width, height) = (spec.width, spec.height);
     let base = match &args.scenario {
         Some(file) => super::scenario::load(file, &[], "plan --scenario")?,
         None => Scenario::from_ron_str("()", std::path::Path::new("plan.ron"), &[])?,

@@ -14,7 +14,12 @@ pub const CONTENT_SECURITY_POLICY: &str =
 const STYLE: &str = "\
 body{font:14px/1.4 system-ui,-apple-system,'Segoe UI',sans-serif;margin:8px 16px;color:#1d2330;background:#fff}
 h1{font-size:20px;margin:4px 0}h2{font-size:16px;margin:22px 0 6px}
-p.outcome{font-size:15px;margin:4px 0 10px}
+p.outcome{font-size:13px;color:#374151;margin:4px 0 10px}
+.answer{display:flex;flex-wrap:wrap;gap:8px;margin:8px 0}
+.tile{border:1px solid #d1d5db;border-left:5px solid #9ca3af;border-radius:4px;padding:4px 10px;font-size:14px;min-width:150px;background:#fafbfc}
+.tile.pass{border-left-color:#17803d;color:inherit;font-weight:400}.tile.fail{border-left-color:#c5221f;color:inherit;font-weight:400}
+.tile b{display:block;font-size:13px;color:#4b5563;font-weight:600}.tile .v{display:block;font-size:17px;font-weight:600;font-variant-numeric:tabular-nums}
+.tile .l{display:block;font-size:13px;color:#4b5563}
 .pass{color:#17803d;font-weight:600}.fail{color:#c5221f;font-weight:600}.na{color:#6b7280}
 table{border-collapse:collapse;margin:4px 0}
 th,td{border:1px solid #d3d7de;padding:3px 8px;text-align:left;vertical-align:top}
@@ -37,13 +42,6 @@ pub fn escape(text: &str) -> String {
         }
     }
     out
-}
-
-/// A JSON text made safe inside `<script type="application/json">`: every `<` written
-/// as `\u003c`, which JSON reads back as the same character, so the text can never hold
-/// `</script` or `<!--` (`viewer/FORMAT.md`, "Embedding").
-pub fn script_json(json: &str) -> String {
-    json.replace('<', "\\u003c")
 }
 
 /// One table cell: text (escaped) with an optional class (`n` for numbers, `pass`, `fail`,
@@ -125,13 +123,8 @@ mod tests {
     use super::*;
 
     #[test]
-    fn markup_in_text_is_escaped_and_json_cannot_end_its_script() {
+    fn markup_in_text_is_escaped() {
         assert_eq!(escape("a<b & \"c\">"), "a&lt;b &amp; &quot;c&quot;&gt;");
-        let json = serde_json::to_string(&serde_json::json!({"title": "</script><!--"})).unwrap();
-        let safe = script_json(&json);
-        assert!(!safe.contains('<'), "{safe}");
-        let back: serde_json::Value = serde_json::from_str(&safe).unwrap();
-        assert_eq!(back["title"], "</script><!--", "JSON reads \\u003c back as <");
     }
 
     #[test]

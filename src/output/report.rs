@@ -562,7 +562,13 @@ pub struct Verdict {
 }
 
 fn number_text(v: f64, unit: &str) -> String {
-    let text = if v.fract() == 0.0 && v.abs() < 1e15 { format!("{v}") } else { format!("{v:.4}") };
+    let text = if v.fract() == 0.0 && v.abs() < 1e15 {
+        format!("{v}")
+    } else {
+        // four decimals, trailing zeros left out (0.2, 0.167, 0.0047)
+        let fixed = format!("{v:.4}");
+        fixed.trim_end_matches('0').trim_end_matches('.').to_string()
+    };
     if unit.is_empty() { text } else { format!("{text} {unit}") }
 }
 
@@ -765,11 +771,173 @@ pub fn replay_block(model: &Model, run: &Run) -> String {
         let _ = writeln!(block, "<p class=\"note\">The replay shows every {every}th control step.</p>");
     }
     block.push_str("<div id=\"dacr-replay-view\"></div>\n");
-    let _ =
-        writeln!(block, "<script type=\"application/json\" id=\"dacr-replay\">{}</script>", html::script_json(&text));
+    let _ = writeln!(
+        block,
+        "<script type=\"application/gzip\" data-encoding=\"base64\" id=\"dacr-replay\">{}</script>",
+        gzip_base64(text.as_bytes())
+    );
     let _ = writeln!(block, "<script>{REPLAY_JS}</script>");
     block.push_str("<script>DacrReplay.boot();</script>\n");
     block
+}
+
+/// One figure of the report's first screen: what it is, this run's value, the limit it is
+/// held to (or what it is beside), and the verdict of the check that judges it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AnswerTile {
+    pub label: &'static str,
+    pub value: String,
+    pub limit: String,
+    /// `None`: no check judges it.
+    pub pass: Option<bool>,
+}
+
+/// The answer a run gives, for the report's first screen: with a rock what was cut, how
+/// fast, how well and within which limits; then collisions, clearances and tracking.
+pub fn answer(summary: &Summary, verdicts: &[Verdict]) -> Vec<AnswerTile> {
+    let judged = |name: &str| verdicts.iter().find(|v| v.name == name);
+    let pass = |name: &str| judged(name).and_then(|v| v.pass);
+    let limit = |name: &str| judged(name).map_or(String::new(), |v| v.limit.clone());
+    let metres = |d: Option<f64>| d.map_or("—".to_string(), |d| format!("{d:.3} m"));
+    let mut tiles = Vec::new();
+    let (collisions, first) = match &summary.first_collision {
+        Some(c) => {
+            (format!("{}", summary.collision_count), format!("first at {:.2} s: {} / {}", c.time_s, c.link, c.other))
+        }
+        None => ("none".to_string(), format!("{} proximity event(s)", summary.proximity_count)),
+    };
+    tiles.push(AnswerTile { label: "collisions", value: collisions, limit: first, pass: pass("collisions") });
+    tiles.push(AnswerTile {
+        label: "arm–arm clearance",
+        value: metres(summary.min_arm_arm_distance_m),
+        limit: limit("arm–arm clearance"),
+        pass: pass("arm–arm clearance"),
+    });
+    if summary.min_arm_wall_distance_m.is_some() {
+        tiles.push(AnswerTile {
+            label: "arm–wall clearance",
+            value: metres(summary.min_arm_wall_distance_m),
+            limit: limit("arm–wall clearance"),
+            pass: pass("arm–wall clearance"),
+        });
+    }
+    tiles.push(AnswerTile {
+        label: "tracking |e_p| after step 100",
+        value: metres(summary.max_relative_error_after_step_100_m),
+        limit: limit("tracking: max |e_p| after step 100"),
+        pass: pass("tracking: max |e_p| after step 100"),
+    });
+    let Some(cut) = &summary.cutting else { return tiles };
+    let safety = std::mem::take(&mut tiles);
+    let rate = cut.excavation_rate_m3_per_h.filter(|_| cut.cut_area_m2 > 0.0);
+    let (rate_text, rate_note) = match (rate, cut.rates_within_limits) {
+        (Some(r), Some(true)) => (format!("{r:.0} m³/h"), "sustained, within the drives' limits".to_string()),
+        (Some(r), Some(false)) => (format!("{r:.0} m³/h"), "beyond the drives' limits".to_string()),
+        (Some(r), None) => (format!("{r:.0} m³/h"), "kinematic: the loads were off".to_string()),
+        (None, _) => ("—".to_string(), "nothing cut open at the station".to_string()),
+    };
+    tiles.push(AnswerTile {
+        label: "cut",
+        value: format!("{:.2} m³", cut.removed_volume_m3),
+        limit: format!("in {:.0} s", summary.sim_time_s),
+        pass: None,
+    });
+    tiles.push(AnswerTile { label: "excavation rate", value: rate_text, limit: rate_note, pass: None });
+    if let (Some(area), Some(max)) = (cut.underbreak_area_m2, cut.underbreak_max_m) {
+        tiles.push(AnswerTile {
+            label: "underbreak",
+            value: format!("{area:.3} m², ≤ {max:.3} m"),
+            limit: judged("underbreak").map_or(String::new(), |v| format!("thickness {}", v.limit)),
+            pass: pass("underbreak"),
+        });
+    }
+    if let (Some(area), Some(max)) = (cut.overbreak_area_m2, cut.overbreak_max_m) {
+        tiles.push(AnswerTile {
+            label: "overbreak",
+            value: format!("{area:.3} m², ≤ {max:.3} m"),
+            limit: "rock cut beyond the section".to_string(),
+            pass: None,
+        });
+    }
+    if let Some(loads) = &summary.loads {
+        let share = |h: &&crate::output::loads::HeadLoadSummary| h.peak_power_w / h.drive_power_w;
+        if let Some(drum) = loads.heads.iter().max_by(|a, b| share(a).total_cmp(&share(b))) {
+            tiles.push(AnswerTile {
+                label: "drum power, peak",
+                value: format!("{:.0} kW", drum.peak_power_w / 1e3),
+                limit: format!(
+                    "of {:.0} kW; {} drive overload(s)",
+                    drum.drive_power_w / 1e3,
+                    loads.drive_overload_count
+                ),
+                pass: pass("drum drive overloads"),
+            });
+        }
+        let joint = loads.joints.iter().max_by(|a, b| a.1.peak_utilisation.total_cmp(&b.1.peak_utilisation));
+        if let Some((name, j)) = joint {
+            tiles.push(AnswerTile {
+                label: "joint effort, peak",
+                value: format!("{:.2} of its limit", j.peak_utilisation),
+                limit: format!("{name}; {} at the limit", loads.effort_limit_count),
+                pass: pass("joints at their effort limit"),
+            });
+        }
+    }
+    tiles.extend(safety);
+    tiles
+}
+
+/// The answer as the report's first screen shows it: one tile a figure.
+fn answer_html(tiles: &[AnswerTile]) -> String {
+    let mut out = String::from("<div class=\"answer\">");
+    for t in tiles {
+        let class = match t.pass {
+            Some(true) => "tile pass",
+            Some(false) => "tile fail",
+            None => "tile",
+        };
+        let _ = write!(
+            out,
+            "<div class=\"{class}\"><b>{}</b><span class=\"v\">{}</span><span class=\"l\">{}</span></div>",
+            html::escape(t.label),
+            html::escape(&t.value),
+            html::escape(&t.limit)
+        );
+    }
+    out.push_str("</div>\n");
+    out
+}
+
+/// The opening tag of the replay's data element, as [`replay_block`] writes it.
+pub const REPLAY_DATA_OPEN: &str = "<script type=\"application/gzip\" data-encoding=\"base64\" id=\"dacr-replay\">";
+
+/// Bytes ⇒ gzip ⇒ base64: the replay's document as the page holds it (base64 has no `<`,
+/// so the text can never end its script element).
+fn gzip_base64(bytes: &[u8]) -> String {
+    use base64::Engine as _;
+    use std::io::Write as _;
+    let mut gz = flate2::write::GzEncoder::new(Vec::with_capacity(bytes.len() / 4), flate2::Compression::new(6));
+    // writing to memory cannot fail
+    let _ = gz.write_all(bytes);
+    let packed = gz.finish().unwrap_or_default();
+    base64::engine::general_purpose::STANDARD.encode(packed)
+}
+
+/// A report page ⇒ the replay's JSON document it embeds (the inverse of [`replay_block`]'s
+/// encoding), or why it holds none.
+pub fn replay_document(page: &str) -> Result<String, String> {
+    use base64::Engine as _;
+    use std::io::Read as _;
+    let start = page.find(REPLAY_DATA_OPEN).ok_or("no replay data element")? + REPLAY_DATA_OPEN.len();
+    let end = start + page[start..].find("</script>").ok_or("the replay data element does not end")?;
+    let packed = base64::engine::general_purpose::STANDARD
+        .decode(page[start..end].trim())
+        .map_err(|e| format!("the replay data is not base64: {e}"))?;
+    let mut text = String::new();
+    flate2::read::GzDecoder::new(&packed[..])
+        .read_to_string(&mut text)
+        .map_err(|e| format!("the replay data is not gzipped text: {e}"))?;
+    Ok(text)
 }
 
 /// The report page from its parts: the run's figures (or why they could not be drawn)
@@ -789,7 +957,7 @@ pub fn page(
 
     // the outcome and the verdict
     let _ = writeln!(body, "<h1>dacr report: {}</h1>", html::escape(&model.name));
-    let _ = writeln!(body, "<p class=\"outcome\">{}</p>", html::escape(&outcome_line(summary)));
+    body.push_str(&answer_html(&answer(summary, &verdicts)));
     let verdict = if failing.is_empty() {
         format!("<p class=\"pass\">All {judged} checks pass.</p>")
     } else {
@@ -801,6 +969,7 @@ pub fn page(
     };
     body.push_str(&verdict);
     body.push('\n');
+    let _ = writeln!(body, "<p class=\"outcome\">{}</p>", html::escape(&outcome_line(summary)));
 
     // the replay: container, data, viewer, start
     body.push_str(replay);
@@ -919,10 +1088,7 @@ mod tests {
 
     /// The replay document as the page holds it, parsed back out of the HTML.
     fn embedded(page: &str) -> Value {
-        let open = "<script type=\"application/json\" id=\"dacr-replay\">";
-        let start = page.find(open).expect("the data element") + open.len();
-        let end = start + page[start..].find("</script>").expect("its end");
-        serde_json::from_str(&page[start..end]).expect("the data is JSON")
+        serde_json::from_str(&replay_document(page).expect("the data element")).expect("the data is JSON")
     }
 
     fn numbers(v: &Value) -> Vec<f64> {
@@ -1171,7 +1337,7 @@ mod tests {
         let at = |piece: &str| page.find(piece).unwrap_or_else(|| panic!("no {piece}"));
         let pieces = [
             "<div id=\"dacr-replay-view\"></div>",
-            "<script type=\"application/json\" id=\"dacr-replay\">",
+            REPLAY_DATA_OPEN,
             "<script>/*! dacr replay viewer",
             "<script>DacrReplay.boot();</script>",
         ];
@@ -1230,14 +1396,14 @@ mod tests {
         (s.max_relative_error_after_step_100_m, s.convergence_threshold_m) = (Some(0.0103), 0.02);
         let verdicts = checks(&s);
         assert_eq!(shown(&verdicts, "run completed"), ("completed", "completed", Some(true)));
-        assert_eq!(shown(&verdicts, "arm–arm clearance"), ("0.1500 m", "≥ 0.2000 m", Some(false)), "0.15 m < 0.2 m");
-        assert_eq!(shown(&verdicts, "arm–platform clearance"), ("0.3500 m", "≥ 0.2000 m", Some(true)), "0.35 m");
-        assert_eq!(shown(&verdicts, "arm–wall clearance"), ("—", "≥ 0.1000 m", None), "no minimum: not measured");
+        assert_eq!(shown(&verdicts, "arm–arm clearance"), ("0.15 m", "≥ 0.2 m", Some(false)), "0.15 m < 0.2 m");
+        assert_eq!(shown(&verdicts, "arm–platform clearance"), ("0.35 m", "≥ 0.2 m", Some(true)), "0.35 m");
+        assert_eq!(shown(&verdicts, "arm–wall clearance"), ("—", "≥ 0.1 m", None), "no minimum: not measured");
         assert_eq!(shown(&verdicts, "collisions"), ("2", "0", Some(false)), "two collisions");
         let converged = "tracking: |e_p| converged within 100 control steps";
         assert_eq!(shown(&verdicts, converged), ("never", "≤ 100 steps", Some(false)), "never converged");
         let after = "tracking: max |e_p| after step 100";
-        assert_eq!(shown(&verdicts, after), ("0.0103 m", "≤ 0.0200 m", Some(true)), "0.0103 m ≤ 0.02 m");
+        assert_eq!(shown(&verdicts, after), ("0.0103 m", "≤ 0.02 m", Some(true)), "0.0103 m ≤ 0.02 m");
 
         // a run that failed, after converging late
         s.status = "failed".to_string();
@@ -1262,7 +1428,7 @@ mod tests {
         (loads.drive_overload_count, loads.effort_limit_count) = (7, 0);
         let verdicts = checks(&s);
         assert_eq!(verdicts.len(), CHECKS.len(), "every check applies: {:?}", names(&s));
-        assert_eq!(shown(&verdicts, "underbreak"), ("0.0600 m", "≤ 0.0500 m", Some(false)), "6 cm > 5 cm");
+        assert_eq!(shown(&verdicts, "underbreak"), ("0.06 m", "≤ 0.05 m", Some(false)), "6 cm > 5 cm");
         assert_eq!(shown(&verdicts, overloads), ("7", "0", Some(false)), "seven drive overloads");
         assert_eq!(shown(&verdicts, at_limit), ("0", "0", Some(true)), "no joint at its limit");
 

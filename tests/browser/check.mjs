@@ -22,23 +22,39 @@ const FLAGS = [
 
 function usage(msg) {
   if (msg) console.error(`check.mjs: ${msg}`);
-  console.error('usage: tests/browser/run.sh [--min-pixels N] [--measure] [--timeout S] OUTDIR PAGE[@TIME[:c|:n|:p][:VIEW],...]...');
+  console.error('usage: tests/browser/run.sh [--min-pixels N] [--measure] [--timeout S] [--viewport WxH] [--open-within S] [--head] OUTDIR PAGE[@TIME[:c|:n|:p][:VIEW],...]...');
   process.exit(2);
 }
 
 function parseArgs(argv) {
-  const opts = { minPixels: 150, measure: false, timeout: 60, chromium: process.env.CHROMIUM || '/usr/bin/chromium' };
+  const opts = {
+    minPixels: 150,
+    measure: false,
+    timeout: 60,
+    viewport: { width: 1280, height: 900 },
+    openWithin: null,
+    head: false,
+    chromium: process.env.CHROMIUM || '/usr/bin/chromium',
+  };
   const rest = [];
   for (let i = 0; i < argv.length; i++) {
     const a = argv[i];
     if (a === '--min-pixels') opts.minPixels = Number(argv[++i]);
     else if (a === '--measure') opts.measure = true;
     else if (a === '--timeout') opts.timeout = Number(argv[++i]);
+    else if (a === '--open-within') opts.openWithin = Number(argv[++i]);
+    else if (a === '--head') opts.head = true;
+    else if (a === '--viewport') {
+      const m = /^(\d+)x(\d+)$/.exec(argv[++i] || '');
+      if (!m) usage('--viewport takes WIDTHxHEIGHT, as 1600x1000');
+      opts.viewport = { width: Number(m[1]), height: Number(m[2]) };
+    }
     else if (a === '-h' || a === '--help') usage();
     else if (a.startsWith('--')) usage(`unknown option ${a}`);
     else rest.push(a);
   }
   if (!Number.isFinite(opts.minPixels) || opts.minPixels < 0) usage('--min-pixels takes a number');
+  if (opts.openWithin !== null && !(opts.openWithin > 0)) usage('--open-within takes a number of seconds');
   if (rest.length < 2) usage('an output folder and at least one page are needed');
   const [out, ...specs] = rest;
   const pages = specs.map((spec) => {
@@ -90,9 +106,9 @@ async function shoot(context, page, shot, opts, out) {
     await Promise.race([tab.goto(url, { waitUntil: 'load', timeout: opts.timeout * 1000 }), threw]);
     await Promise.race([tab.waitForFunction(() => window.dacrReplayReady === true, null, { timeout: opts.timeout * 1000 }), threw]);
     const readyMs = Date.now() - t0;
-    info = await tab.evaluate(() => {
+    info = await tab.evaluate(async () => {
       const r = window.dacrReplay;
-      const data = JSON.parse(document.getElementById('dacr-replay').textContent);
+      const data = await window.DacrReplay.readData();
       r.renderNow();
       const names = ['left', 'right', 'platform', 'drum', 'collision', 'proximity', 'laneway', 'face'];
       const counts = Object.fromEntries(names.map((n) => [n, r.pixelsOf(n)]));
@@ -112,6 +128,9 @@ async function shoot(context, page, shot, opts, out) {
       };
     });
     info.readyMs = readyMs;
+    if (opts.openWithin !== null && readyMs > opts.openWithin * 1000)
+      fail(`the replay was ready ${readyMs} ms after the page was asked for, more than ${opts.openWithin} s`);
+    if (opts.head) for (const f of await headChecks(tab, opts.viewport)) fail(f);
     const min = opts.minPixels;
     if (!info.canvas || info.canvas[0] < 100 || info.canvas[1] < 100) fail(`no replay canvas of a usable size (${info.canvas})`);
     if (Math.abs(info.time - shot.t) > 1e-9)
@@ -141,11 +160,53 @@ async function shoot(context, page, shot, opts, out) {
   return { where, failures, info };
 }
 
+/**
+ * The report's head on the first screen: the title, the answer (each figure beside its
+ * limit), the verdict and the top of the replay lie inside the window without scrolling,
+ * in type of at least 13 px, and no figure of the answer is cut off or overlaps another.
+ */
+async function headChecks(tab, viewport) {
+  return tab.evaluate(({ height }) => {
+    const fails = [];
+    window.scrollTo(0, 0);
+    const parts = [
+      ['the title', document.querySelector('h1')],
+      ['the answer', document.querySelector('.answer')],
+      ['the verdict', document.querySelector('p.pass, p.fail')],
+      ['the replay', document.querySelector('#dacr-replay-view canvas')],
+    ];
+    for (const [name, e] of parts) {
+      if (!e) {
+        fails.push(`the report has no ${name}`);
+        continue;
+      }
+      const box = e.getBoundingClientRect();
+      const bottom = name === 'the replay' ? box.top + 200 : box.bottom;
+      if (bottom > height) fails.push(`${name} ends at ${Math.round(bottom)} px, below the first screen of ${height} px`);
+    }
+    const tiles = [...document.querySelectorAll('.answer .tile')];
+    if (tiles.length < 3) fails.push(`the answer has ${tiles.length} figures`);
+    for (const t of tiles) {
+      const size = parseFloat(getComputedStyle(t).fontSize);
+      if (size < 13) fails.push(`"${t.textContent}" is set in ${size} px type`);
+      if (t.scrollWidth > t.clientWidth + 1) fails.push(`"${t.textContent}" is cut off`);
+    }
+    for (let i = 0; i < tiles.length; i++)
+      for (let j = i + 1; j < tiles.length; j++) {
+        const a = tiles[i].getBoundingClientRect();
+        const b = tiles[j].getBoundingClientRect();
+        if (a.left < b.right - 1 && b.left < a.right - 1 && a.top < b.bottom - 1 && b.top < a.bottom - 1)
+          fails.push(`"${tiles[i].textContent}" overlaps "${tiles[j].textContent}"`);
+      }
+    return fails;
+  }, viewport);
+}
+
 /** Renders every step once and a few frames at one step; times in ms. */
 async function measure(tab) {
-  return tab.evaluate(() => {
+  return tab.evaluate(async () => {
     const r = window.dacrReplay;
-    const data = JSON.parse(document.getElementById('dacr-replay').textContent);
+    const data = await window.DacrReplay.readData();
     const times = data.times || [];
     const gl = document.querySelector('#dacr-replay-view canvas').getContext('webgl2');
     const px = new Uint8Array(4);
@@ -191,7 +252,7 @@ async function main() {
       executablePath: opts.chromium,
       headless: true,
       args: FLAGS,
-      viewport: { width: 1280, height: 900 },
+      viewport: opts.viewport,
       deviceScaleFactor: 1,
     });
     // nothing may leave the machine: refuse anything that is not a local file or inline data

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # reports.sh [OUTDIR] [DACR]: the browser test on the report.html pages dacr writes (the
 # binary DACR, default: the release build, built here): scenarios/mode2.ron, scenarios/collision_synchronous_swing.ron (shot at its
-# first collision, read from its summary.json and events.csv) and the checked run of
-# `dacr plan --section 5.2x4 --check`. Each page is opened through run.sh at given times:
+# first collision, read from its summary.json and events.csv), the checked run of
+# `dacr plan --section 5.2x4 --check`, and the shipped plan_5p2x4.ron (at most 3 MB,
+# ready within 3 s, its head on a 1600 x 1000 screen). Each page is opened through run.sh at given times:
 # no JavaScript error, no failed or outside request, every part drawn, the collision
 # colour at the collision and none where nothing collides. Default OUTDIR: out/browser;
 # the reports go to OUTDIR/reports/, the screenshots (report-*.png) to OUTDIR.
@@ -27,10 +28,11 @@ fi
 "$dacr" scenario collision_synchronous_swing.ron --out "$work/collision" --quiet
 rm -f "$work/plan_5p2x4.ron"
 "$dacr" plan --section 5.2x4 --no-loads --out "$work/plan_5p2x4.ron" --check >"$work/plan.log"
+"$dacr" scenario plan_5p2x4.ron --out "$work/plan_shipped" --quiet
 
 # each report copied under a name of its own (the shots are named after the page);
 # a copy opens as the original does, the page holding everything it needs
-for run in mode2 collision plan_5p2x4; do
+for run in mode2 collision plan_5p2x4 plan_shipped; do
   cp "$work/$run/report.html" "$work/report-$run.html"
 done
 
@@ -60,6 +62,16 @@ echo "reports.sh: the first collision starts at $(node -p "require('$work/collis
 
 # mode2: the start, mid-cycle, the cut into the face, the end; the plan: its start, the
 # heads' closest approach (13.1 s), its end
+# the shipped plan's report (its whole cycle, rock and loads on) on a 1600 x 1000 screen:
+# ready within 3 s, its head (title, answer, verdict, the replay's top) on the first
+# screen; the front view frames the section
+bytes=$(wc -c <"$work/plan_shipped/report.html")
+if ((bytes > 3000000)); then
+  echo "reports.sh: the shipped plan's report.html is $bytes bytes, more than 3 MB" >&2
+  exit 1
+fi
+"$here/run.sh" --viewport 1600x1000 --head --open-within 3 "$out" \
+  "$work/report-plan_shipped.html@0:n,1500:n:front"
 exec "$here/run.sh" "$out" \
   "$work/report-mode2.html@0:n,23:n,23:n:front,35:n,45.9:n:top" \
   "$work/report-collision.html@0:n,$collision:c,$collision:c:front,12:n" \

@@ -3,6 +3,7 @@
 #![allow(dead_code)]
 
 pub mod cut_face;
+pub mod docs;
 
 use std::f64::consts::{FRAC_PI_2, PI};
 use std::path::{Path, PathBuf};

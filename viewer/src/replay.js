@@ -40,6 +40,8 @@ const SPEEDS = [0.25, 0.5, 1, 2, 4, 8];
 const VIEWS = ['3d', 'front', 'side', 'top'];
 const ARCH_FACETS = 64;
 const FOV = 40;
+// the front, side and top views: a long lens, nearly an elevation
+const AXIS_FOV = 5;
 
 // ------------------------------------------------------------------ data checks
 
@@ -825,19 +827,35 @@ class Replay {
     const max = b.max.clone();
     if (this.d.face) max.x = Math.max(max.x, this.d.face.x);
     this.viewBox = { min, max, centre: min.clone().add(max).multiplyScalar(0.5) };
+    // the front view frames the whole section as well: its width and its height to the crown
+    const l = this.d.laneway;
+    const fmin = min.clone();
+    const fmax = max.clone();
+    if (l) {
+      fmin.y = Math.min(fmin.y, l.center_y - l.width / 2);
+      fmax.y = Math.max(fmax.y, l.center_y + l.width / 2);
+      fmin.z = Math.min(fmin.z, l.floor);
+      fmax.z = Math.max(fmax.z, l.floor + l.wall_height + l.arch_rise);
+    }
+    this.frontBox = { min: fmin, max: fmax, centre: fmin.clone().add(fmax).multiplyScalar(0.5) };
   }
 
-  /** Puts the camera looking at the run's box from direction `dir` (towards the camera). */
-  look(dir) {
+  /**
+   * Puts the camera looking at `box` from direction `dir` (towards the camera), with a
+   * vertical field of view of `fov` degrees: the axis views take a long lens, so the
+   * laneway's near end and the face line up nearly as in a drawing's elevation.
+   */
+  look(dir, box = this.viewBox, fov = FOV) {
     const cam = this.camera;
-    const { min, max, centre } = this.viewBox;
+    const { min, max, centre } = box;
+    cam.fov = fov;
     const back = dir.clone().normalize();
     const fwd = back.clone().negate();
     let right = new Vector3().crossVectors(fwd, cam.up);
     if (right.lengthSq() < 1e-12) right = new Vector3(0, -1, 0);
     right.normalize();
     const up = new Vector3().crossVectors(right, fwd).normalize();
-    const tv = Math.tan(((FOV / 2) * Math.PI) / 180);
+    const tv = Math.tan(((fov / 2) * Math.PI) / 180);
     const th = tv * Math.max(cam.aspect, 0.2);
     let dist = 0;
     for (let i = 0; i < 8; i++) {
@@ -864,7 +882,8 @@ class Replay {
       side: new Vector3(0, -1, 0),
       top: new Vector3(-1e-3, 0, 1),
     };
-    this.look(dirs[name]);
+    if (name === '3d') this.look(dirs[name]);
+    else this.look(dirs[name], name === 'front' ? this.frontBox : this.viewBox, AXIS_FOV);
   }
 
   resize() {
@@ -1161,17 +1180,34 @@ export function start(container, data) {
 }
 
 /**
- * Starts the replay the way report.html embeds it: the data in
- * <script type="application/json" id="dacr-replay">, the container <div id="dacr-replay-view">.
- * On failure it says why in the container and rethrows.
+ * The replay's data document from the page: the text of <script id="dacr-replay">, either
+ * JSON (type="application/json") or the JSON gzipped and in base64
+ * (type="application/gzip", data-encoding="base64"; FORMAT.md, "Embedding").
  */
-export function boot(dataId = 'dacr-replay', containerId = 'dacr-replay-view') {
+export async function readData(dataId = 'dacr-replay') {
+  const script = document.getElementById(dataId);
+  if (!script) throw new Error(`no element #${dataId} with the replay data`);
+  const type = script.getAttribute('type');
+  if (type === 'application/json') return JSON.parse(script.textContent);
+  if (type !== 'application/gzip' || script.dataset.encoding !== 'base64')
+    throw new Error(`#${dataId} holds ${type} in ${script.dataset.encoding || 'no'} encoding (JSON, or gzip in base64, is read)`);
+  const binary = atob(script.textContent.trim());
+  const bytes = new Uint8Array(binary.length);
+  for (let i = 0; i < binary.length; i++) bytes[i] = binary.charCodeAt(i);
+  const stream = new Blob([bytes]).stream().pipeThrough(new DecompressionStream('gzip'));
+  return JSON.parse(await new Response(stream).text());
+}
+
+/**
+ * Starts the replay the way report.html embeds it: the data in #dacr-replay (see
+ * readData), the container <div id="dacr-replay-view">. Resolves to the replay's API; on
+ * failure it says why in the container and rejects.
+ */
+export async function boot(dataId = 'dacr-replay', containerId = 'dacr-replay-view') {
   const container = document.getElementById(containerId);
   try {
     if (!container) throw new Error(`no element #${containerId} for the replay`);
-    const script = document.getElementById(dataId);
-    if (!script) throw new Error(`no element #${dataId} with the replay data`);
-    return start(container, JSON.parse(script.textContent));
+    return start(container, await readData(dataId));
   } catch (e) {
     if (container) {
       container.textContent = '';

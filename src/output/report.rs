@@ -1,11 +1,12 @@
 //! (`Model`, `Run`, `Summary`) ⇒ `report.html`: one self-contained page per run.
 //!
-//! The page holds the outcome, the checks the run is judged by (pass or fail), its key
-//! figures beside the paper's, the 3-D replay, the monitor's episodes and the run's SVG
-//! figures inline. It opens from `file://` with no network: the replay is
-//! `viewer/dist/replay.min.js` (three.js, its MIT licence in the bundle's header)
-//! compiled into the binary and pasted into the page, with the run's data as the JSON
-//! document of `viewer/FORMAT.md` (format 1) beside it.
+//! The page opens on the answer (each figure beside its limit, [`answer`]), then holds the
+//! outcome, the checks the run is judged by (pass or fail), its key figures beside the
+//! paper's, the 3-D replay, the monitor's episodes and the run's SVG figures inline. It
+//! opens from `file://` with no network: the replay is `viewer/dist/replay.min.js`
+//! (three.js, its MIT licence in the bundle's header) compiled into the binary and pasted
+//! into the page, with the run's data beside it: the JSON document of `viewer/FORMAT.md`
+//! (format 1), gzipped and in base64.
 //!
 //! The replay data: every link's collision shapes from the URDF (the drums marked),
 //! posed at every control step by the forward kinematics of the measured joints; the
@@ -42,8 +43,8 @@ pub const REPLAY_JS: &str = include_str!("../../viewer/dist/replay.min.js");
 pub const FILE_NAME: &str = "report.html";
 
 /// Most control steps the replay holds; a longer run is shown at every n-th step (the
-/// smallest n that keeps it within this), about 2 MB of data for the DACR: the planned
-/// 5.2 x 4 m cycle (29,657 steps) at every 12th step, a frame each 1.2 s.
+/// smallest n that keeps it within this), about 3 MB of JSON for the DACR (0.8 MB as the
+/// page holds it): the planned 5.2 x 4 m cycle (29,657 steps) at every 12th step.
 pub const MAX_REPLAY_STEPS: usize = 2_500;
 
 /// Control steps within which |e_p| must have converged (the paper's "within 50 to 100").

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Browser test of dacr's report.html replay, in headless Chromium.
 #
-#   tests/browser/run.sh [--min-pixels N] [--measure] [--timeout S] OUTDIR PAGE[@SHOTS] ...
+#   tests/browser/run.sh [--min-pixels N] [--measure] [--timeout S] [--viewport WxH]
+#                        [--open-within S] [--head] OUTDIR PAGE[@SHOTS] ...
 #
 # PAGE is a self-contained report (or viewer/dev/page.html made by make_page.sh).
 # SHOTS is a comma-separated list; each shot is TIME[:MARK][:VIEW]:
@@ -16,6 +17,10 @@
 # data has (left, right, platform), of the drums, of the laneway when it has one, and
 # of the face when it has one (3d and front views); and the MARK check. A screenshot
 # PAGE-NAME@TIME[-VIEW].png goes to OUTDIR. --measure also times stepping through the run.
+# --viewport sets the window (default 1280x900); --open-within fails a shot whose replay
+# is not ready S seconds after the page was asked for; --head fails a report whose title,
+# answer (.answer), verdict or the replay's top lies below the first screen, or whose
+# answer tiles are cut off, overlap or are set under 13 px.
 # Exits 1 naming the page, the time and the check that failed; 2 on a usage error.
 #
 # Installs Debian's chromium with apt-get when /usr/bin/chromium is missing (as root,

@@ -192,3 +192,20 @@ fn the_same_scenario_gives_the_same_bytes_run_twice_in_parallel_and_inside_a_swe
     }
     let _ = std::fs::remove_file(sweep_file);
 }
+
+#[test]
+fn a_run_stopped_by_its_caller_keeps_the_steps_before_and_says_it_was_stopped() {
+    let model = scenario_model("mode2.ron", &[]);
+    let stopped = dacr::sim::run::run_while(&model, &mut |k| k < 7);
+    assert_eq!(stopped.samples.len(), 7, "the seven control steps before the stop are kept");
+    match &stopped.outcome {
+        dacr::sim::run::Outcome::Failed { step, cause, .. } => {
+            assert_eq!(*step, 7);
+            assert_eq!(cause, dacr::sim::run::STOPPED);
+        }
+        other => panic!("a stopped run is not {other:?}"),
+    }
+    // up to the stop it is the run that goes on
+    let whole = dacr::sim::run(&model, &mut |_| {});
+    assert_eq!(&whole.samples[..7], &stopped.samples[..]);
+}

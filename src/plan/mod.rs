@@ -55,6 +55,7 @@ mod feed;
 mod sump;
 
 use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use crate::io::error::ScenarioError;
 use crate::robot::ik::{ArmGeometry, NotYawPitchBoom};
@@ -493,13 +494,39 @@ fn judge(
     progress: &mut dyn FnMut(&str),
 ) -> Result<Verdict, ScenarioError> {
     let seconds = format!("a {:.1} s cycle", plan.cycle_duration);
-    let mut run = |fine: bool| {
-        let step = if fine { file_step.min(CHECK_PHYSICS_STEP) } else { file_step };
-        progress(&format!("running the plan {what}: {seconds} at a {step} s physics step"));
-        verify_at(&plan.scenario_text, target, plan.head.inscribed, plan.spacing, fine)
+    let never = AtomicBool::new(false);
+    let run = |fine: bool, stop: &AtomicBool| {
+        verify_at(&plan.scenario_text, target, (plan.head.inscribed, plan.spacing), fine, stop)
     };
-    let verdict = run(!coarse)?;
-    if coarse && verdict.faults.is_empty() { run(true) } else { Ok(verdict) }
+    if !coarse {
+        let step = file_step.min(CHECK_PHYSICS_STEP);
+        progress(&format!("running the plan {what}: {seconds} at a {step} s physics step"));
+        return run(true, &never);
+    }
+    // the check's run side by side with the cheaper one: its verdict stands only where the
+    // cheaper run holds (it is given up where that fails), so this gives what one after the
+    // other gives, in the time of the longer
+    progress(&format!(
+        "running the plan {what}: {seconds} at a {file_step} s and at a {} s physics step, side by side",
+        file_step.min(CHECK_PHYSICS_STEP)
+    ));
+    let stop = AtomicBool::new(false);
+    let (verdict, checked) = std::thread::scope(|scope| {
+        let fine = scope.spawn(|| run(true, &stop));
+        let verdict = run(false, &never);
+        if verdict.as_ref().map_or(true, |v| !v.faults.is_empty()) {
+            stop.store(true, Ordering::Relaxed);
+        }
+        (verdict, fine.join())
+    });
+    let verdict = verdict?;
+    if !verdict.faults.is_empty() {
+        return Ok(verdict);
+    }
+    match checked {
+        Ok(checked) => checked,
+        Err(panic) => std::panic::resume_unwind(panic),
+    }
 }
 
 /// Plans the cycle for `robot` (with the base scenario's rates, controller and

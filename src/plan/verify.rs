@@ -10,13 +10,14 @@
 //! a planned cycle's |e_p| reads up to a quarter low (docs/performance.md).
 
 use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use crate::io::error::ScenarioError;
 use crate::output::summary::Summary;
 use crate::scenario::Scenario;
 use crate::sim::loads::Overload;
 use crate::sim::model::Model;
-use crate::sim::run::{Outcome, run};
+use crate::sim::run::{Outcome, run_while};
 
 /// The control step by which the relative position must have converged (the report's).
 pub const MAX_CONVERGENCE_STEP: usize = crate::output::report::CONVERGENCE_WITHIN_STEPS as usize;
@@ -104,11 +105,18 @@ pub fn underbreak_limit(r: f64, spacing: f64, cell: f64) -> f64 {
 
 /// Runs the scenario text of a plan, as the file `target`, and judges it.
 pub fn verify(text: &str, target: &Path, r: f64, spacing: f64) -> Result<Verdict, ScenarioError> {
-    verify_at(text, target, r, spacing, true)
+    verify_at(text, target, (r, spacing), true, &AtomicBool::new(false))
 }
 
-/// [`verify`] at the check's physics step (`fine`) or at the file's own.
-pub(super) fn verify_at(text: &str, target: &Path, r: f64, spacing: f64, fine: bool) -> Result<Verdict, ScenarioError> {
+/// [`verify`] at the check's physics step (`fine`) or at the file's own; a run is given up
+/// once `stop` is set (its verdict then says it stopped).
+pub(super) fn verify_at(
+    text: &str,
+    target: &Path,
+    (r, spacing): (f64, f64),
+    fine: bool,
+    stop: &AtomicBool,
+) -> Result<Verdict, ScenarioError> {
     let written = Scenario::from_ron_str(text, target, &[])?;
     let (period, step) = (1.0 / written.scenario.control_rate, written.scenario.physics_step);
     let model = if fine && step > CHECK_PHYSICS_STEP {
@@ -119,7 +127,7 @@ pub(super) fn verify_at(text: &str, target: &Path, r: f64, spacing: f64, fine: b
     } else {
         Model::build(&written)?
     };
-    let ran = run(&model, &mut |_| {});
+    let ran = run_while(&model, &mut |_| !stop.load(Ordering::Relaxed));
     let summary = Summary::of(&model, &ran);
     let cell = model.rock.as_ref().map_or(0.0, |rock| rock.model.grid().cell);
     let underbreak_limit = underbreak_limit(r, spacing, cell);

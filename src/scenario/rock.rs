@@ -48,6 +48,10 @@ pub struct RockSpec {
     /// report judge against (default: none: 0 m for `--fail-on`, the face's ridges for the
     /// report). `dacr plan` writes the cusp its passes may leave.
     pub underbreak_tolerance: Option<f64>,
+    /// How far a drum in the rock moves between two cuts of the face, in cells: its
+    /// farthest point, by the drum's translation and turn; the face is also cut at the end
+    /// of every control step (default: 0.1; 0: at every physics step).
+    pub cut_spacing: f64,
 }
 
 /// A design section: vertical walls and a flat roof, or a circular arch through the wall
@@ -81,6 +85,7 @@ impl Default for RockSpec {
             station: None,
             section: None,
             underbreak_tolerance: None,
+            cut_spacing: 0.1,
         }
     }
 }
@@ -169,6 +174,12 @@ impl RockSpec {
         optional_finite("face", self.face)?;
         if let Some(t) = self.underbreak_tolerance.filter(|t| !(t.is_finite() && *t >= 0.0)) {
             return Err(format!("`underbreak_tolerance` = {t} m: give a thickness of 0 m or more"));
+        }
+        if !(self.cut_spacing >= 0.0 && self.cut_spacing <= 1.0) {
+            return Err(format!(
+                "`cut_spacing` = {} cells: give a spacing in [0, 1] cells (0: a cut every physics step)",
+                self.cut_spacing
+            ));
         }
         let (lo, hi) = CELL_RANGE;
         if !(self.cell >= lo && self.cell <= hi) {

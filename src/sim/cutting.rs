@@ -3,11 +3,18 @@
 //! forming quality of the section left.
 //!
 //! The loop owns a `Cutting` beside the plant and the monitor: after each physics step it
-//! sweeps each drum from its pose at the previous step to its pose now through the rock
+//! sweeps each drum from its pose at its last cut to its pose now through the rock
 //! (`rock::Face::cut`), then hands the monitor the face and how deep each drum cut. The
-//! cut depth a head reports is the thickest layer it removed in the step, at most the
+//! cut depth a head reports is the thickest layer it removed in a cut, at most the
 //! drum's own extent along x (so a drum set wholly into the rock reports its length, not
 //! the column behind it that the height field also clears).
+//!
+//! The face is cut at the rate its geometry needs: a drum out of the rock is tried at
+//! every physics step (so its first contact is found at once), a drum in the rock once
+//! its farthest point has moved `rock.cut_spacing` cells since its last cut, and every
+//! drum at the end of each control step. `Face::cut` spaces its sub-poses half a cell
+//! apart along the motion, so a cut over several steps leaves the surface the cuts of
+//! every step leave. Between two cuts the drum is still in the rock as at its last cut.
 
 use rapier3d::na::Vector3;
 
@@ -41,6 +48,10 @@ pub struct Cutting {
     face: Face,
     /// Each drum's pose at its last cut.
     previous: [Option<Pose>; 2],
+    /// Each drum's depth at its last cut, if it was in the rock then.
+    engaged: [Option<f64>; 2],
+    cuts: usize,
+    deferred: usize,
     /// The current control step's totals, per head.
     step: [HeadStep; 2],
     /// One entry per control step, per head (left, right).
@@ -86,6 +97,10 @@ pub struct CuttingReport {
     pub frames: FaceFrames,
     /// Rock the drums were set into where they start, removed without a step, m³.
     pub set_in_rock: f64,
+    /// Cuts of the face made (both drums), and physics steps a drum in the rock waited
+    /// for its next.
+    pub cuts: usize,
+    pub deferred: usize,
 }
 
 impl Cutting {
@@ -96,6 +111,9 @@ impl Cutting {
         Cutting {
             face,
             previous: [None, None],
+            engaged: [None, None],
+            cuts: 0,
+            deferred: 0,
             step: [HeadStep::default(); 2],
             samples: Vec::new(),
             by_material: vec![0.0; rock.model.strata().materials().len()],
@@ -126,14 +144,30 @@ impl Cutting {
         &self.face
     }
 
-    /// Sweeps each drum from its last pose to its pose in `link_poses` (`Robot::links`
-    /// order, the physics' poses), and says how deep each cut (`None`: not in the rock).
-    pub fn cut(&mut self, rock: &RockSetup, link_poses: &[rapier3d::math::Pose]) -> [Option<f64>; 2] {
+    /// The pose each drum's last cut swept it to (the face is cut to it).
+    pub fn cut_pose(&self, arm: usize) -> Option<Pose> {
+        self.previous[arm]
+    }
+
+    /// Sweeps each drum from its last cut to its pose in `link_poses` (`Robot::links`
+    /// order, the physics' poses) where it is due (see the module's notes; `closing`: the
+    /// last physics step of a control step), and says how deep each is in the rock
+    /// (`None`: not in it).
+    pub fn cut(&mut self, rock: &RockSetup, link_poses: &[rapier3d::math::Pose], closing: bool) -> [Option<f64>; 2] {
         let mut depths = [None, None];
         for (arm, setup) in rock.drums.iter().enumerate() {
             let Some(d) = setup else { continue };
             let pose = pose_to_f64(&link_poses[d.link]) * d.local;
             let from = self.previous[arm].unwrap_or(pose);
+            if let Some(depth) = self.engaged[arm]
+                && !closing
+                && farthest_move(&from, &pose, d.drum.radius, d.drum.half_length) < rock.cut_spacing
+            {
+                self.deferred += 1;
+                depths[arm] = Some(depth);
+                continue;
+            }
+            self.cuts += 1;
             let cut = self.face.cut(&rock.model, &d.drum, &from, &pose);
             if cut.volume > 0.0 {
                 self.sweep(&from, d.drum.radius, d.drum.half_length);
@@ -141,6 +175,7 @@ impl Cutting {
             }
             self.previous[arm] = Some(pose);
             depths[arm] = self.add(arm, &cut, &pose, d.drum.radius, d.drum.half_length);
+            self.engaged[arm] = depths[arm];
         }
         depths
     }
@@ -193,8 +228,18 @@ impl Cutting {
             quality,
             frames: self.frames,
             set_in_rock: self.set_in_rock,
+            cuts: self.cuts,
+            deferred: self.deferred,
         }
     }
+}
+
+/// How far a drum's farthest point moves from `from` to `to`, at most, m: its centre's
+/// travel and its turn times the distance of its rim's corner from the centre.
+fn farthest_move(from: &Pose, to: &Pose, radius: f64, half_length: f64) -> f64 {
+    let travel = (to.translation.vector - from.translation.vector).norm();
+    let turn = (from.rotation.inverse() * to.rotation).angle();
+    travel + turn * radius.hypot(half_length)
 }
 
 impl FaceFrames {

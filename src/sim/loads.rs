@@ -4,7 +4,8 @@
 //! physics step it asks [`drum_load`] for each drum: the pose is the drum's at the start
 //! of the step moved on by half a step along its velocity (the mid-step pose the pick model
 //! asks for), the spin angle ω·t at mid-step, the rock [`RockSurface`]: the face as cut so
-//! far and the strength of the strata and the random field at each tip. The force and
+//! far, seen by the drum at mid-step (what it covers there is taken as cut to its outline),
+//! and the strength of the strata and the random field at each tip. The force and
 //! torque go onto the cutter link's body in rapier as an external load (nothing else in
 //! the plant changes), so the reaction travels through the multibody into the joint motors.
 //! After the step the drives' efforts ([`Plant::efforts`](super::plant::Plant::efforts))
@@ -21,6 +22,7 @@ use rapier3d::na::Vector3;
 use crate::robot::{JointValues, Pose};
 use crate::sim::cutter::force::calibration;
 use crate::sim::cutter::{DrumLoad, FeedWindow, RockAt, drum_load, specific_energy};
+use crate::sim::cutting::Cutting;
 use crate::sim::model::{Model, RockSetup};
 use crate::sim::plant::{Plant, pose_to_f64};
 use crate::sim::rock::{Drum, Face, RockModel};
@@ -33,15 +35,19 @@ pub const AT_LIMIT: f64 = 0.999;
 pub struct RockSurface<'a> {
     pub model: &'a RockModel,
     pub face: &'a Face,
-    /// The drum whose picks ask, at the pose the face was last cut to (drum frame ⇒ W), and
-    /// its shape: the columns it covers hold its own cut (default: none).
+    /// The drum whose picks ask, at the pose they are asked at (mid-step; drum frame ⇒ W),
+    /// and its shape: the columns it covers hold its own cut (default: none).
     pub drum: Option<(Pose, Drum)>,
+    /// Whether the drum has moved since the face was last cut: the columns it covers now
+    /// are then taken as cut to its far end, where it reaches them from the open face (the
+    /// cut the face will have when the drum is next swept).
+    pub moved: bool,
 }
 
 impl RockSurface<'_> {
     /// The face, and no drum: every column as the height field holds it.
     pub fn new<'a>(model: &'a RockModel, face: &'a Face) -> RockSurface<'a> {
-        RockSurface { model, face, drum: None }
+        RockSurface { model, face, drum: None, moved: false }
     }
 
     /// Whether the drum at its cut pose meets the centre line of the column holding (y, z)
@@ -61,7 +67,21 @@ impl RockAt for RockSurface<'_> {
     fn surface_x(&self, y: f64, z: f64) -> Option<f64> {
         let (i, j) = self.model.cell_at(y, z)?;
         let grid = self.model.grid();
-        (self.face.removed(i, j) < grid.depth).then(|| self.face.surface_x(i, j))
+        if self.face.removed(i, j) >= grid.depth {
+            return None;
+        }
+        let surface = self.face.surface_x(i, j);
+        if let Some((pose, drum)) = self.drum.as_ref().filter(|_| self.moved) {
+            let (yc, zc) = self.model.cell_centre(i, j);
+            if let Some((_, far)) =
+                drum.chord_along_x(pose, yc, zc).filter(|&(near, far)| near <= surface && far > surface)
+            {
+                // the block's far end: x0 + depth
+                let end = surface - self.face.removed(i, j) + grid.depth;
+                return (far < end).then_some(far);
+            }
+        }
+        Some(surface)
     }
 
     /// The stratum's (σc, σt) at p's height, both times the strength field's multiplier at p.
@@ -338,7 +358,7 @@ impl Loads {
     pub fn apply(
         &mut self,
         rock: &RockSetup,
-        face: &Face,
+        cutting: &Cutting,
         plant: &mut Plant,
         link_poses: &[rapier3d::math::Pose],
         t: f64,
@@ -347,8 +367,6 @@ impl Loads {
         for (arm, setup) in rock.drums.iter().enumerate() {
             let Some(d) = setup else { continue };
             let pose: Pose = pose_to_f64(&link_poses[d.link]) * d.local;
-            // the face was last cut to this pose
-            let surface = RockSurface { model: &rock.model, face, drum: Some((pose, d.drum)) };
             let centre = pose.translation.vector;
             let (v, w) = plant.link_velocity(d.link, centre.into());
             let velocity = Vector3::from(v);
@@ -360,6 +378,10 @@ impl Loads {
             let mut mid = pose;
             mid.translation.vector += velocity * (0.5 * dt);
             let spin = d.cutter.spin_rate() * (t + 0.5 * dt);
+            // the face as cut so far, seen by the drum at mid-step: what it covers there
+            // that its last cut did not reach is taken as cut to its outline
+            let moved = cutting.cut_pose(arm).is_some_and(|p| p != mid);
+            let surface = RockSurface { model: &rock.model, face: cutting.face(), drum: Some((mid, d.drum)), moved };
             let load = drum_load(&d.cutter, &mid, feed, turn, spin, &surface);
 
             plant.set_link_load(d.link, load.force, load.torque, mid.translation.vector.into());

@@ -94,6 +94,9 @@ pub struct RockSetup {
     pub design: DesignSection,
     /// Each arm's drum (left, right); `None` where the tip has no drum.
     pub drums: [Option<DrumSetup>; 2],
+    /// How far a drum in the rock moves between two cuts of the face, m (`rock.cut_spacing`
+    /// cells; 0: a cut every physics step).
+    pub cut_spacing: f64,
 }
 
 /// One arm's cutting drum.
@@ -679,7 +682,8 @@ impl Check<'_> {
             self.drum(robot, arm, spec, field)
         });
         let [left, right] = drums;
-        Ok(Some(RockSetup { model, design, drums: [left?, right?] }))
+        let cut_spacing = spec.cut_spacing * spec.cell;
+        Ok(Some(RockSetup { model, design, drums: [left?, right?], cut_spacing }))
     }
 
     /// An arm's drum: the tip's collision shape `Robot::drums` names, with its cutter head.

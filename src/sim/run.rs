@@ -61,6 +61,9 @@ pub enum Outcome {
     },
 }
 
+/// The cause of a run stopped by its caller ([`run_while`]).
+pub const STOPPED: &str = "stopped before the end: its result was not needed";
+
 /// Everything a run produced.
 #[derive(Clone, Debug)]
 pub struct Run {
@@ -79,6 +82,15 @@ pub struct Run {
 /// Runs a model to the end (or to its first failure). `progress` is told each control
 /// step as it completes.
 pub fn run(model: &Model, progress: &mut dyn FnMut(usize)) -> Run {
+    run_while(model, &mut |k| {
+        progress(k);
+        true
+    })
+}
+
+/// [`run`], stopped after the control step for which `go_on` says false (a run whose
+/// verdict is no longer needed): its outcome is then `Failed`, with the cause [`STOPPED`].
+pub fn run_while(model: &Model, go_on: &mut dyn FnMut(usize) -> bool) -> Run {
     let mut state = State {
         samples: Vec::with_capacity(model.control_steps.min(100_000)),
         monitor: Some(Monitor::new(model)),
@@ -88,7 +100,7 @@ pub fn run(model: &Model, progress: &mut dyn FnMut(usize)) -> Run {
         t: 0.0,
     };
     // a panic in the physics or the geometry ends the run like any failure
-    let outcome = match crate::io::guard::catch(|| state.go(model, progress)) {
+    let outcome = match crate::io::guard::catch(|| state.go(model, go_on)) {
         Ok(outcome) => outcome,
         Err(message) => Outcome::Failed {
             step: state.samples.len(),
@@ -117,7 +129,7 @@ struct State {
 }
 
 impl State {
-    fn go(&mut self, model: &Model, progress: &mut dyn FnMut(usize)) -> Outcome {
+    fn go(&mut self, model: &Model, go_on: &mut dyn FnMut(usize) -> bool) -> Outcome {
         let mut plant = match Plant::new(model) {
             Ok(plant) => plant,
             Err(e) => return Outcome::Failed { step: 0, t: 0.0, cause: e.to_string() },
@@ -156,7 +168,7 @@ impl State {
                 plant.drive_rail(rail, rail_speed);
                 // the picks' loads on the heads for this step, from the face as cut so far
                 if let (Some(loads), Some(cutting), Some(rock)) = (self.loads.as_mut(), &self.cutting, &model.rock) {
-                    loads.apply(rock, cutting.face(), &mut plant, &poses, now - dt, dt);
+                    loads.apply(rock, cutting, &mut plant, &poses, now - dt, dt);
                 }
                 self.t = now;
                 if let Err(e) = plant.step() {
@@ -168,7 +180,7 @@ impl State {
                 }
                 plant.link_poses_f32(&mut poses);
                 let drums = match (self.cutting.as_mut(), &model.rock) {
-                    (Some(cutting), Some(rock)) => cutting.cut(rock, &poses),
+                    (Some(cutting), Some(rock)) => cutting.cut(rock, &poses, i == model.substeps),
                     _ => [None, None],
                 };
                 monitor.check_with_rock(now, &poses, i == model.substeps, rock_step(&self.cutting, drums));
@@ -179,7 +191,9 @@ impl State {
             if let Some(loads) = self.loads.as_mut() {
                 loads.end_control_step();
             }
-            progress(k + 1);
+            if !go_on(k + 1) {
+                return Outcome::Failed { step: k + 1, t: self.t, cause: STOPPED.into() };
+            }
         }
         Outcome::Completed
     }

@@ -67,10 +67,11 @@ pub fn swing(cutter: &Cutter, rock: &RockModel, sump: f64, tilt: (f64, f64), spe
     let steps = ((to - START) / (speed * DT)).round() as usize;
     for k in 0..steps {
         let (y0, y1) = (START + speed * DT * k as f64, START + speed * DT * (k + 1) as f64);
-        // the load over the step, from the face as cut to the step's start, at mid-step
+        // the load over the step, at mid-step, from the face as cut to the step's start with
+        // what the drum covers at mid-step taken as cut (as the loop asks it)
         let mid = drum_at(0.5 * (y0 + y1), sump, tilt);
         let spin = cutter.spin_rate() * (k as f64 + 0.5) * DT;
-        let surface = RockSurface { model: rock, face: &face, drum: Some((drum_at(y0, sump, tilt), DRUM)) };
+        let surface = RockSurface { model: rock, face: &face, drum: Some((mid, DRUM)), moved: true };
         let load = drum_load(cutter, &mid, [0.0, speed, 0.0], [0.0; 3], spin, &surface);
         out.energy += load.power * DT;
         // then the cut of the step

@@ -126,7 +126,7 @@ fn forming(path: &str, a: &Summary, b: &Summary, cell: f64) {
 }
 
 #[test]
-fn the_papers_cycle_into_coal() {
+fn the_papers_cycle_into_coal_moves_no_further_than_its_own_sensitivity() {
     same_run("scenarios/mode2_cutting.ron", &["rock=Some(())"]);
 }
 
@@ -146,7 +146,7 @@ fn the_narrow_laneway_collides_at_the_same_time() {
 }
 
 #[test]
-fn the_hard_band_overloads_at_the_same_times() {
+fn the_hard_band_moves_no_further_than_its_own_sensitivity() {
     same_run("scenarios/hard_band.ron", &[]);
 }
 

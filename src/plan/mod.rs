@@ -300,10 +300,10 @@ impl std::fmt::Display for Attempt {
 /// ([`PASS_MARGINS`]); one that collides, or still fails when both are spent (or the
 /// slowed cycle outruns the rail), is refused with each run's reason.
 ///
-/// With the loads on, each candidate runs first at the file's own physics step (10 ms by
-/// default), and one that holds there again at the check's ([`CHECK_PHYSICS_STEP`]): an
-/// overloaded or lagging cycle is slowed on the cheaper run's word, the written one holds
-/// at the check's step. A loaded run that loses its path is first run again at the same
+/// With the loads on, each candidate runs at the file's own physics step (10 ms by
+/// default) and at the check's ([`CHECK_PHYSICS_STEP`]) side by side: an overloaded or
+/// lagging cycle is slowed on the cheaper run's word (the check is then stopped), the
+/// written one holds at the check's step. A loaded run that loses its path is first run again at the same
 /// timing with the pseudo-inverse damped to [`DAMPING_UNDER_LOAD`], which every later run
 /// and the written file keep.
 pub fn checked(base: &ScenarioFile, robot: &Robot, spec: &PlanSpec, target: &Path) -> Result<Checked, PlanError> {
@@ -483,9 +483,18 @@ pub fn checked_reporting(
     Err(PlanError::Refused { tried: tried.join(" | "), advice })
 }
 
+/// Sets its flag when dropped: a run side by side is told to stop however its partner ends.
+struct StopOnDrop<'a>(&'a AtomicBool);
+
+impl Drop for StopOnDrop<'_> {
+    fn drop(&mut self) {
+        self.0.store(true, Ordering::Relaxed);
+    }
+}
+
 /// Runs a candidate plan and judges it, saying first what it runs (`what`). With the
-/// loads on (`coarse`) a slowed cycle's run is long: it is first run at the file's own
-/// physics step, and only one that holds there again at the check's.
+/// loads on (`coarse`) it runs at the file's own physics step and at the check's side by
+/// side: the check's verdict counts only where the cheaper run holds.
 fn judge(
     plan: &Plan,
     target: &Path,
@@ -513,9 +522,11 @@ fn judge(
     let stop = AtomicBool::new(false);
     let (verdict, checked) = std::thread::scope(|scope| {
         let fine = scope.spawn(|| run(true, &stop));
+        // the check is given up unless the cheaper run returns and holds (a panic included)
+        let give_up = StopOnDrop(&stop);
         let verdict = run(false, &never);
-        if verdict.as_ref().map_or(true, |v| !v.faults.is_empty()) {
-            stop.store(true, Ordering::Relaxed);
+        if verdict.as_ref().is_ok_and(|v| v.faults.is_empty()) {
+            std::mem::forget(give_up);
         }
         (verdict, fine.join())
     });

@@ -34,10 +34,11 @@ pub const FRAME_EVERY: usize = 10;
 pub struct HeadStep {
     /// Rock removed, m³.
     pub volume: f64,
-    /// The thickest layer removed in a physics step of the control step, m (at most the
-    /// drum's extent along x).
+    /// The thickest layer removed in one cut of the face in the control step (a cut spans
+    /// the physics steps since the last, `rock.cut_spacing`), m (at most the drum's extent
+    /// along x).
     pub depth: f64,
-    /// The largest (y, z) area of the drum in the rock at a physics step, m².
+    /// The largest (y, z) area of the drum in the rock at a cut, m².
     pub contact_area: f64,
     /// Mass removed, kg.
     pub mass: f64,

@@ -38,9 +38,9 @@ pub struct RockSurface<'a> {
     /// The drum whose picks ask, at the pose they are asked at (mid-step; drum frame ⇒ W),
     /// and its shape: the columns it covers hold its own cut (default: none).
     pub drum: Option<(Pose, Drum)>,
-    /// Whether the drum has moved since the face was last cut: the columns it covers now
-    /// are then taken as cut to its far end, where it reaches them from the open face (the
-    /// cut the face will have when the drum is next swept).
+    /// Whether the drum has moved since the face was last cut: a column it covers now, with
+    /// its near end before the column's surface, is then taken as cut to its far end (as
+    /// the drum's next cut will leave it).
     pub moved: bool,
 }
 
@@ -50,7 +50,7 @@ impl RockSurface<'_> {
         RockSurface { model, face, drum: None, moved: false }
     }
 
-    /// Whether the drum at its cut pose meets the centre line of the column holding (y, z)
+    /// Whether the drum (at mid-step) meets the centre line of the column holding (y, z)
     /// and the face there is no deeper than the drum's far end on it: the column's surface
     /// may be the drum's own cut.
     fn own_cut(&self, y: f64, z: f64) -> bool {

@@ -17,7 +17,7 @@
 //! - [`rock`]: `RockSpec` ⇒ the rock ahead of the face (strata, strength field, height
 //!   field): what the drums remove, and the forming quality of the section left
 //! - [`cutter`]: (drum pose and motion, rock) ⇒ the pick forces on a cutter drum
-//! - [`cutting`]: drum poses ⇒ the face cut step by step, what each head removed
+//! - [`cutting`]: drum poses ⇒ the face cut as the drums move through it, what each head removed
 //! - [`loads`]: (face, drum poses and velocities) ⇒ the picks' loads on the heads in the physics, efforts, overloads
 //! - [`monitor`]: link poses (and the face) ⇒ arm–arm, arm–platform and arm–wall events and minima
 //! - [`run`]: `Model` ⇒ `Run`, the loop

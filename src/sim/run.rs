@@ -191,7 +191,7 @@ impl State {
             if let Some(loads) = self.loads.as_mut() {
                 loads.end_control_step();
             }
-            if !go_on(k + 1) {
+            if k + 1 < model.control_steps && !go_on(k + 1) {
                 return Outcome::Failed { step: k + 1, t: self.t, cause: STOPPED.into() };
             }
         }

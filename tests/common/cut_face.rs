@@ -1,6 +1,6 @@
-//! A drum swinging across a block of rock that it cuts step by step, as the simulation
-//! loop cuts it: the load of each step from the face as cut to the step's start, then the
-//! cut of the step.
+//! A drum swinging across a block of rock that it cuts step by step: the load of each step
+//! at mid-step, from the face as cut to the step's start with what the drum covers at
+//! mid-step taken as cut (as the simulation loop asks it), then the cut of the step.
 
 use std::f64::consts::FRAC_PI_2;
 

@@ -194,4 +194,17 @@ mod tests {
         // passes farther apart than the head is wide leave at most its radius
         assert_eq!(underbreak_limit(0.5, 3.0, 0.0), 0.5);
     }
+
+    #[test]
+    fn a_run_told_to_stop_is_judged_as_stopped_not_as_held() {
+        let file =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/plans/plan_5p2x4_no_loads.ron");
+        let text = std::fs::read_to_string(&file).unwrap();
+        let verdict = verify_at(&text, &file, (0.5, 0.6), false, &AtomicBool::new(true)).unwrap();
+        let stopped = Fault::Failed { cause: crate::sim::run::STOPPED.into() };
+        assert_eq!(verdict.faults.first(), Some(&stopped), "{:?}", verdict.faults);
+        // and one that goes on holds (the shipped fixture is a plan that was written)
+        let held = verify_at(&text, &file, (0.5, 0.6), false, &AtomicBool::new(false)).unwrap();
+        assert!(held.faults.is_empty(), "{:?}", held.faults);
+    }
 }

@@ -10,10 +10,12 @@
 //! - `plan_5p2x4`: the planned 5.2 x 4 m cycle without the cutting loads
 //!   (tests/fixtures/plans/plan_5p2x4_no_loads.ron: the arms' fastest timing, 38.6 s; the
 //!   shipped plan is that cycle slowed for the loads), at 2 cm cells, without its rock
-//!   (`rock=None`), and at 1 cm cells, each cut spaced and at every physics step;
+//!   (`rock=None`), and at 1 cm cells, each cut spaced and at every physics step (and
+//!   at 2 cm, the monitor too at every physics step, `clearance.check_spacing=0`);
 //! - `plan_5p2x4 loaded`: the shipped plan (scenarios/plan_5p2x4.ron, timed for its
 //!   loads) over its first 300 s, with the loads: the face cut a tenth of a cell apart (the
-//!   default `rock.cut_spacing`), at every physics step (`rock.cut_spacing=0`), at 1 cm
+//!   default `rock.cut_spacing`), at every physics step (`rock.cut_spacing=0`, and with
+//!   the monitor at every physics step too), at 1 cm
 //!   cells, and without its rock (`rock=None`, so without loads).
 //!
 //! Each is `dacr::sim::run` alone: no loading, summary or outputs.
@@ -32,7 +34,7 @@ fn model(file: &str, set: &[&str]) -> Model {
 }
 
 fn rock(c: &mut Criterion) {
-    let cases: [(&str, &str, &[&str]); 13] = [
+    let cases: [(&str, &str, &[&str]); 15] = [
         ("mode2", "rock out of reach (shipped)", &[]),
         ("mode2", "no rock", &["laneway.face=None"]),
         ("mode2", "face at 6.0 m, cutting", &["laneway.face=6.0"]),
@@ -40,10 +42,20 @@ fn rock(c: &mut Criterion) {
         ("plan_5p2x4", "rock, 2 cm cells", &[]),
         ("plan_5p2x4", "no rock", &["rock=None"]),
         ("plan_5p2x4", "rock, 2 cm cells, cut every step", &["rock.cut_spacing=0.0"]),
+        (
+            "plan_5p2x4",
+            "rock, 2 cm cells, cut and checked every step",
+            &["rock.cut_spacing=0.0", "clearance.check_spacing=0.0"],
+        ),
         ("plan_5p2x4", "rock, 1 cm cells", &["rock.cell=0.01"]),
         ("plan_5p2x4", "rock, 1 cm cells, cut every step", &["rock.cell=0.01", "rock.cut_spacing=0.0"]),
         ("plan_5p2x4 loaded", "rock and loads, 2 cm cells", &["duration=300.0"]),
         ("plan_5p2x4 loaded", "rock and loads, cut every step", &["duration=300.0", "rock.cut_spacing=0.0"]),
+        (
+            "plan_5p2x4 loaded",
+            "rock and loads, cut and checked every step",
+            &["duration=300.0", "rock.cut_spacing=0.0", "clearance.check_spacing=0.0"],
+        ),
         ("plan_5p2x4 loaded", "rock and loads, 1 cm cells", &["duration=300.0", "rock.cell=0.01"]),
         ("plan_5p2x4 loaded", "no rock", &["duration=300.0", "rock=None", "loads=false"]),
     ];

@@ -1,5 +1,6 @@
 //! The face cut when a drum has moved a tenth of a cell (`rock.cut_spacing`, the default)
-//! gives the run a cut at every physics step gives (`rock.cut_spacing = 0`), on every
+//! and the monitor's checks when a shape has moved 0.5 mm (`clearance.check_spacing`) give
+//! the run that both at every physics step give (both 0), on every
 //! shipped scenario with a rock and the plan fixtures: the same removed volume to 0.1 %,
 //! the same forming quality to a cell, the same drive energy (both heads) to 1 %, and
 //! every collision and overload at the same time to a control period.
@@ -51,7 +52,7 @@ fn same_run(path: &str, overrides: &[&str]) {
         let sets: Vec<&str> = overrides.iter().copied().chain(extra.iter().copied()).collect();
         model(path, &sets)
     };
-    let per_step = with(&["rock.cut_spacing=0.0"]);
+    let per_step = with(&["rock.cut_spacing=0.0", "clearance.check_spacing=0.0"]);
     assert!(deferred.rock.as_ref().is_some_and(|r| r.cut_spacing > 0.0), "{path}: the default spaces its cuts");
     assert_eq!(per_step.rock.as_ref().map(|r| r.cut_spacing), Some(0.0));
     let (run_a, a) = run_and_summarise(&per_step);
@@ -61,7 +62,11 @@ fn same_run(path: &str, overrides: &[&str]) {
 
     // the run's own sensitivity: the per-step run with its drive power a millionth higher
     let power = per_step.rock.as_ref().unwrap().drums[0].as_ref().unwrap().cutter.power() / 1e3;
-    let nudged = with(&["rock.cut_spacing=0.0", &format!("cutter.power={}", power * (1.0 + 1e-6))]);
+    let nudged = with(&[
+        "rock.cut_spacing=0.0",
+        "clearance.check_spacing=0.0",
+        &format!("cutter.power={}", power * (1.0 + 1e-6)),
+    ]);
     let (_, p) = run_and_summarise(&nudged);
     let volume = |s: &Summary| s.cutting.as_ref().unwrap().removed_volume_m3;
     let energy = |s: &Summary| s.loads.as_ref().map_or(0.0, |l| l.heads.iter().map(|h| h.drive_energy_j).sum());
@@ -189,4 +194,40 @@ fn a_spacing_beyond_a_cell_is_refused_with_its_range() {
         .and_then(|f| Model::build(&f).map(|_| ()))
         .expect_err("a spacing of 1.5 cells");
     assert!(e.to_string().contains("cut_spacing") && e.to_string().contains("[0, 1]"), "{e}");
+}
+
+#[test]
+fn a_check_spacing_beyond_a_centimetre_or_below_zero_is_refused_with_its_range() {
+    for bad in ["0.02", "-0.001"] {
+        let sets = vec![format!("clearance.check_spacing={bad}")];
+        let e = dacr::scenario::Scenario::load(&repo_path("scenarios/mode2.ron"), &sets)
+            .and_then(|f| Model::build(&f).map(|_| ()))
+            .expect_err("a spacing outside [0, 0.01] m");
+        assert!(e.to_string().contains("clearance.check_spacing") && e.to_string().contains("[0, 0.01]"), "{e}");
+    }
+}
+
+#[test]
+fn a_slow_cycle_is_checked_as_its_motion_needs_and_its_minima_move_by_less_than_the_spacing() {
+    // the shipped plan's first 60 s (its sump: the rail at 0.021 m/s, the arms holding)
+    let spaced = model("scenarios/plan_5p2x4.ron", &["duration=60.0"]);
+    let every = model("scenarios/plan_5p2x4.ron", &["duration=60.0", "clearance.check_spacing=0.0"]);
+    let ((_, a), (_, b)) = (run_and_summarise(&every), run_and_summarise(&spaced));
+    assert_eq!(a.monitor_checks, a.physics_steps + 1, "every physics step and the start");
+    // 0.021 m/s moves a shape 0.5 mm in about 2.4 physics steps of 10 ms
+    assert!(
+        b.monitor_checks * 2 < a.monitor_checks,
+        "{} checks spaced, {} at every step",
+        b.monitor_checks,
+        a.monitor_checks
+    );
+    for (name, x, y) in [
+        ("arm-arm", a.min_arm_arm_distance_m, b.min_arm_arm_distance_m),
+        ("arm-wall", a.min_arm_wall_distance_m, b.min_arm_wall_distance_m),
+        ("arm-platform", a.min_arm_platform_distance_m, b.min_arm_platform_distance_m),
+    ] {
+        let (x, y) = (x.expect("a minimum"), y.expect("a minimum"));
+        // a minimum read between checks is at most the spacing high, never low
+        assert!(y >= x - 1e-6 && y - x <= 0.0005 + 1e-6, "{name}: {x} m at every step, {y} m spaced");
+    }
 }

@@ -447,7 +447,7 @@ pub enum SectionShape {
     Arched,
 }
 
-/// Clearances of the proximity monitor, m.
+/// Clearances of the proximity monitor, m, and how often it checks.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ClearanceSpec {
@@ -455,11 +455,15 @@ pub struct ClearanceSpec {
     pub arm_arm: f64,
     /// Between an arm link and a laneway surface (default: 0.1).
     pub arm_wall: f64,
+    /// How far a collision shape's farthest point may move between two checks, m: within a
+    /// control step the monitor checks once a shape has moved this far since its last
+    /// check, and at the control step's end always (default: 0.0005; 0: at every physics step).
+    pub check_spacing: f64,
 }
 
 impl Default for ClearanceSpec {
     fn default() -> Self {
-        ClearanceSpec { arm_arm: 0.2, arm_wall: 0.1 }
+        ClearanceSpec { arm_arm: 0.2, arm_wall: 0.1, check_spacing: 0.0005 }
     }
 }
 

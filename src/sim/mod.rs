@@ -4,7 +4,8 @@
 //! laneway, clearances); the loop then owns everything that changes: every control step
 //! the plant (rapier) is read, the reference taken from the trajectory, the controller
 //! (Eq. 10) sets the joint motors, the physics steps with the monitor (parry) checking
-//! every physics step, and a sample is recorded. The output stage ([`crate::output`]) turns
+//! as the links move (`clearance.check_spacing`, and at every control step's end), and a
+//! sample is recorded. The output stage ([`crate::output`]) turns
 //! the `Run` into a `Summary` and the files of the output folder.
 //!
 //! In data-flow order:

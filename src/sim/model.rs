@@ -734,6 +734,14 @@ impl Check<'_> {
                 return Err(invalid(field, format!("{v} m; a clearance must not be negative")));
             }
         }
+        let spacing = s.clearance.check_spacing;
+        finite("clearance.check_spacing", spacing)?;
+        if !(0.0..=0.01).contains(&spacing) {
+            return Err(invalid(
+                "clearance.check_spacing",
+                format!("{spacing} m; give a spacing in [0, 0.01] m (0: a check at every physics step)"),
+            ));
+        }
         Ok(())
     }
 }

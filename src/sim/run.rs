@@ -2,7 +2,8 @@
 //!
 //! Every control step: read the plant → control (Eq. 10) → set the drives → step the
 //! physics `substeps` times, the rail servo following its feed, the picks' loads set on
-//! the heads before each step, the monitor checking every physics step → record. The command
+//! the heads before each step, the face cut and the monitor checking as the motion needs
+//! (at least at the control step's end) → record. The command
 //! is held over the period (zero-order hold); the controller sees only what the
 //! physics measured. A failure (the physics diverging, the controller unable to
 //! solve) ends the run but keeps every sample taken so far.
@@ -183,7 +184,13 @@ impl State {
                     (Some(cutting), Some(rock)) => cutting.cut(rock, &poses, i == model.substeps),
                     _ => [None, None],
                 };
-                monitor.check_with_rock(now, &poses, i == model.substeps, rock_step(&self.cutting, drums));
+                // the monitor at the control step's end, and between once a shape has moved
+                // `clearance.check_spacing` since its last check
+                let closing = i == model.substeps;
+                let spacing = model.clearance.check_spacing as f32;
+                if closing || spacing <= 0.0 || monitor.moved_since_check(&poses) >= spacing {
+                    monitor.check_with_rock(now, &poses, closing, rock_step(&self.cutting, drums));
+                }
             }
             if let Some(cutting) = self.cutting.as_mut() {
                 cutting.end_control_step(k + 1, t + model.control_period);

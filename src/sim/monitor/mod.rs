@@ -655,6 +655,23 @@ impl Monitor {
         first.map(|(toi, pa, pb)| (t0 + toi as f64 * (t - t0), pa, pb))
     }
 
+    /// How far any collision shape's farthest point has moved since the last check, at the
+    /// links' `poses` (its centre's move plus its turn times its bounding radius; infinite
+    /// before the first check).
+    pub fn moved_since_check(&self, poses: &[Pose]) -> f32 {
+        let Some((before, centers)) = &self.previous else { return f32::INFINITY };
+        let mut most = 0.0f32;
+        for (s, shape) in self.shapes.iter().enumerate() {
+            let rotation = poses[shape.link].rotation * shape.local.rotation;
+            // the turn from the quaternion's vector part, exact for small turns in f32
+            let q = before[s].rotation.inverse() * rotation;
+            let turn = 2.0 * q.xyz().length().atan2(q.w.abs());
+            let centre = poses[shape.link] * shape.center;
+            most = most.max((centre - centers[s]).length() + turn * shape.radius);
+        }
+        most
+    }
+
     /// Checks every pair at time `t` with the links at `poses` (`Robot::links` order);
     /// `sample` also records the smallest distances for the time series.
     pub fn check(&mut self, t: f64, poses: &[Pose], sample: bool) {

@@ -52,7 +52,6 @@ pub struct Cutting {
     /// Each drum's depth at its last cut, if it was in the rock then.
     engaged: [Option<f64>; 2],
     cuts: usize,
-    deferred: usize,
     /// The current control step's totals, per head.
     step: [HeadStep; 2],
     /// One entry per control step, per head (left, right).
@@ -98,10 +97,8 @@ pub struct CuttingReport {
     pub frames: FaceFrames,
     /// Rock the drums were set into where they start, removed without a step, m³.
     pub set_in_rock: f64,
-    /// Cuts of the face made (both drums), and physics steps a drum in the rock waited
-    /// for its next.
+    /// Cuts of the face made (both drums).
     pub cuts: usize,
-    pub deferred: usize,
 }
 
 impl Cutting {
@@ -114,7 +111,6 @@ impl Cutting {
             previous: [None, None],
             engaged: [None, None],
             cuts: 0,
-            deferred: 0,
             step: [HeadStep::default(); 2],
             samples: Vec::new(),
             by_material: vec![0.0; rock.model.strata().materials().len()],
@@ -164,7 +160,6 @@ impl Cutting {
                 && !closing
                 && farthest_move(&from, &pose, d.drum.radius, d.drum.half_length) < rock.cut_spacing
             {
-                self.deferred += 1;
                 depths[arm] = Some(depth);
                 continue;
             }
@@ -230,7 +225,6 @@ impl Cutting {
             frames: self.frames,
             set_in_rock: self.set_in_rock,
             cuts: self.cuts,
-            deferred: self.deferred,
         }
     }
 }

@@ -194,6 +194,44 @@ fn a_joint_held_on_its_range_stop_is_not_at_its_effort_limit_and_an_overpowered_
     assert!(report.joints[yaw].steps_at_limit > 20, "{:?}", report.joints[yaw]);
 }
 
+/// A pitch planned to hold on its stop was commanded a few µrad/s either way by the
+/// solver's noise, and its load counted at every other control step (the shipped plan's
+/// right pitch near 1241 s): a command is read over the control period it holds for.
+#[test]
+fn a_joint_on_its_stop_rests_under_a_hold_commanded_in_noise_and_leaves_it_when_asked() {
+    use dacr::sim::plant::RESTING_TOLERANCE;
+    let model = inline(
+        "(mode: Mode2, rail_speed: 0.0, duration: 3.0, loads: true,
+          initial: (rail: 0.5, joints: [-0.8, 0.02, 4.4, 0.8, 0.4, 4.5]))",
+    );
+    let pitch = model.robot.dofs.iter().position(|d| d.name == "left_pitch").unwrap();
+    let period = model.control_period;
+    let mut plant = Plant::new(&model).unwrap();
+    let drive = |plant: &mut Plant, rate: f64, steps: usize| {
+        let mut q_dot = vec![0.0; 7];
+        q_dot[pitch] = rate;
+        plant.apply(&Command { q_dot, rail_position: 0.5 });
+        (0..steps)
+            .map(|_| {
+                plant.drive_rail(0.5, 0.0);
+                plant.step().unwrap();
+                plant.resting()[pitch]
+            })
+            .collect::<Vec<bool>>()
+    };
+    // onto the stop at 0.1 rad/s (0.2 s), the arm's weight then pressing it down
+    drive(&mut plant, -0.1, 3 * model.substeps);
+    assert!(plant.read().q[pitch].abs() <= RESTING_TOLERANCE, "on the stop: {}", plant.read().q[pitch]);
+    // a hold in noise: 3 µrad/s into the range aims 0.3 µrad off the stop over the period,
+    // far inside the tolerance (0.1 mrad)
+    assert!(3e-6 * period < RESTING_TOLERANCE);
+    assert!(drive(&mut plant, 3e-6, model.substeps).iter().all(|&r| r), "a hold rests on the stop");
+    // asked off it at 5 mrad/s, 0.5 mrad over the period: the drive lifts the arm itself
+    assert!(5e-3 * period > 2.0 * RESTING_TOLERANCE);
+    let leaving = drive(&mut plant, 5e-3, model.substeps);
+    assert!(leaving.iter().all(|&r| !r), "asked to leave, the drive carries its load: {leaving:?}");
+}
+
 #[test]
 fn in_air_no_load_acts_and_mode2_moves_as_it_does_without_loads() {
     // mode2.ron: the face out of the drums' reach; loads on, and as shipped (off)

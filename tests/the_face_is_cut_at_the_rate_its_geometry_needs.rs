@@ -209,9 +209,11 @@ fn a_check_spacing_beyond_a_centimetre_or_below_zero_is_refused_with_its_range()
 
 #[test]
 fn a_slow_cycle_is_checked_as_its_motion_needs_and_its_minima_move_by_less_than_the_spacing() {
-    // the shipped plan's first 60 s (its sump: the rail at 0.021 m/s, the arms holding)
-    let spaced = model("scenarios/plan_5p2x4.ron", &["duration=60.0"]);
-    let every = model("scenarios/plan_5p2x4.ron", &["duration=60.0", "clearance.check_spacing=0.0"]);
+    // the shipped plan's first 60 s (its sump: the rail at 0.021 m/s, the arms holding),
+    // at 10 ms physics steps
+    let spaced = model("scenarios/plan_5p2x4.ron", &["duration=60.0", "physics_step=0.01"]);
+    let every =
+        model("scenarios/plan_5p2x4.ron", &["duration=60.0", "physics_step=0.01", "clearance.check_spacing=0.0"]);
     let ((_, a), (_, b)) = (run_and_summarise(&every), run_and_summarise(&spaced));
     assert_eq!(a.monitor_checks, a.physics_steps + 1, "every physics step and the start");
     // 0.021 m/s moves a shape 0.5 mm in about 2.4 physics steps of 10 ms

@@ -71,7 +71,8 @@ pub use sump::{START_CLEARANCE, SUMP_POWER_SHARE, sump_for};
 use timing::{build, conflict_free, distances, heads_per_step};
 use verify::verify_at;
 pub use verify::{
-    CHECK_PHYSICS_STEP, Fault, MAX_CONVERGENCE_STEP, MAX_TRACKING_ERROR_M, Verdict, underbreak_limit, verify,
+    CHECK_PHYSICS_STEP, Fault, MAX_CONVERGENCE_STEP, MAX_TRACKING_ERROR_M, PLANNED_MAX_PHYSICS_STEP, SLOW_TIMING,
+    Verdict, check_physics_step, planned_physics_step, underbreak_limit, verify,
 };
 
 /// The quintic blend's peak rate over its mean rate (ds/du at u = 1/2).
@@ -215,6 +216,10 @@ pub struct Plan {
     pub path_duration: f64,
     /// The whole cycle, the sump included, s.
     pub cycle_duration: f64,
+    /// The physics step the file is written with, s ([`planned_physics_step`]).
+    pub physics_step: f64,
+    /// The physics step its check runs at, s ([`check_physics_step`]).
+    pub check_step: f64,
     /// The rail's sump of the drums into the face before the cycle.
     pub sump: Option<SumpSpec>,
     /// Smallest distance of the head centres over the cycle, m.
@@ -300,12 +305,13 @@ impl std::fmt::Display for Attempt {
 /// ([`PASS_MARGINS`]); one that collides, or still fails when both are spent (or the
 /// slowed cycle outruns the rail), is refused with each run's reason.
 ///
-/// With the loads on, each candidate runs at the file's own physics step (10 ms by
-/// default) and at the check's ([`CHECK_PHYSICS_STEP`]) side by side: an overloaded or
-/// lagging cycle is slowed on the cheaper run's word (the check is then stopped), the
-/// written one holds at the check's step. A loaded run that loses its path is first run again at the same
-/// timing with the pseudo-inverse damped to [`DAMPING_UNDER_LOAD`], which every later run
-/// and the written file keep.
+/// Each candidate is written at the physics step its timing needs ([`planned_physics_step`]:
+/// the base's, 10 ms by default, or its check's where that is longer) and checked at the
+/// check's ([`check_physics_step`]). With the loads on and the file's step the longer, it
+/// runs at both side by side: an overloaded or lagging cycle is slowed on the cheaper run's
+/// word (the check is then stopped), the written one holds at the check's step. A loaded
+/// run that loses its path is first run again at the same timing with the pseudo-inverse
+/// damped to [`DAMPING_UNDER_LOAD`], which every later run and the written file keep.
 pub fn checked(base: &ScenarioFile, robot: &Robot, spec: &PlanSpec, target: &Path) -> Result<Checked, PlanError> {
     checked_reporting(base, robot, spec, target, &mut |_| {})
 }
@@ -367,14 +373,12 @@ pub fn checked_reporting(
                 continue 'margins;
             }
             passes = Some(plan.levels.len());
-            let file_step = base.scenario.physics_step;
-            let coarse = spec.loads && file_step > CHECK_PHYSICS_STEP;
             let what = |slowdown: f64| {
                 let sump =
                     if sump_slowdown > 1.0 { format!(", the sump slowed {sump_slowdown}x") } else { String::new() };
                 format!("slowed {slowdown}x, pass margin {pass_margin}, damping {damping}{sump}")
             };
-            let verdict = judge(&plan, target, (file_step, coarse), &what(slowdown), progress)?;
+            let verdict = judge(&plan, target, spec.loads, &what(slowdown), progress)?;
             if verdict.faults.is_empty() {
                 // with the loads the ladder's steps cost excavation rate: once, the timing
                 // halfway (geometrically) between the faster one that failed for want of
@@ -396,7 +400,7 @@ pub fn checked_reporting(
                     // (a quicker timing that does not plan, say one whose cycle outruns the
                     // rail, is no way out: the one that held is written)
                     if let Ok(quicker) = self::plan(base, robot, &spec, target) {
-                        let quick = judge(&quicker, target, (file_step, coarse), &what(mid), progress)?;
+                        let quick = judge(&quicker, target, spec.loads, &what(mid), progress)?;
                         if quick.faults.is_empty() {
                             return Ok(Checked { plan: quicker, verdict: quick, attempts, feed });
                         }
@@ -493,22 +497,24 @@ impl Drop for StopOnDrop<'_> {
 }
 
 /// Runs a candidate plan and judges it, saying first what it runs (`what`). With the
-/// loads on (`coarse`) it runs at the file's own physics step and at the check's side by
-/// side: the check's verdict counts only where the cheaper run holds.
+/// loads on and a file's step longer than its check's, it runs at both side by side: the
+/// check's verdict counts only where the cheaper run holds.
 fn judge(
     plan: &Plan,
     target: &Path,
-    (file_step, coarse): (f64, bool),
+    loads: bool,
     what: &str,
     progress: &mut dyn FnMut(&str),
 ) -> Result<Verdict, ScenarioError> {
     let seconds = format!("a {:.1} s cycle", plan.cycle_duration);
     let never = AtomicBool::new(false);
+    let (file_step, check_step) = (plan.physics_step, plan.check_step);
     let run = |fine: bool, stop: &AtomicBool| {
-        verify_at(&plan.scenario_text, target, (plan.head.inscribed, plan.spacing), fine, stop)
+        let step = if fine { Some(check_step) } else { None };
+        verify_at(&plan.scenario_text, target, (plan.head.inscribed, plan.spacing), step, stop)
     };
-    if !coarse {
-        let step = file_step.min(CHECK_PHYSICS_STEP);
+    if !loads || file_step <= check_step * (1.0 + 1e-12) {
+        let step = file_step.min(check_step);
         progress(&format!("running the plan {what}: {seconds} at a {step} s physics step"));
         return run(true, &never);
     }
@@ -516,8 +522,7 @@ fn judge(
     // cheaper run holds (it is given up where that fails), so this gives what one after the
     // other gives, in the time of the longer
     progress(&format!(
-        "running the plan {what}: {seconds} at a {file_step} s and at a {} s physics step, side by side",
-        file_step.min(CHECK_PHYSICS_STEP)
+        "running the plan {what}: {seconds} at a {file_step} s and at a {check_step} s physics step, side by side"
     ));
     let stop = AtomicBool::new(false);
     let (verdict, checked) = std::thread::scope(|scope| {
@@ -559,13 +564,17 @@ fn plan_with(
     trim: bool,
 ) -> Result<Plan, PlanError> {
     check(spec)?;
-    // a slowed plan advances the rail as much a cycle: the drums cut as deep as before
+    // a slowed plan advances the rail as much a cycle: the drums cut as deep as before;
+    // and it is written at the physics step its timing needs
+    let period = 1.0 / base.scenario.control_rate;
+    let physics_step = planned_physics_step(base.scenario.physics_step, spec.slowdown, period);
     let slowed;
-    let base = if spec.slowdown == 1.0 {
+    let base = if spec.slowdown == 1.0 && physics_step == base.scenario.physics_step {
         base
     } else {
         let mut file = base.clone();
         file.scenario.rail_speed /= spec.slowdown;
+        file.scenario.physics_step = physics_step;
         slowed = file;
         &slowed
     };
@@ -592,7 +601,6 @@ fn plan_with(
     let arm_dofs: Vec<usize> = (0..robot.ndofs()).filter(|&d| robot.dofs[d].arm.is_some()).collect();
     let points: Vec<Vec<f64>> = solved.iter().map(|q| arm_dofs.iter().map(|&d| q[d]).collect()).collect();
     let lifts = lifts(robot, &arm_dofs, &points);
-    let period = 1.0 / base.scenario.control_rate;
     let turns: Vec<bool> = (0..points.len()).map(|k| way[0][k].turn || way[1][k].turn).collect();
     let (segment_steps, stops) = timing(robot, &arm_dofs, &points, &turns, period / spec.slowdown);
 
@@ -645,6 +653,8 @@ fn plan_with(
         start_offset,
         path_duration,
         cycle_duration: model.duration(),
+        physics_step,
+        check_step: check_physics_step(spec.slowdown, period),
         sump,
         min_head_distance,
         max_face_deviation,

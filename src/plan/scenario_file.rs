@@ -141,8 +141,12 @@ pub(super) fn scenario_text(
         c.damping,
         c.jacobian_at
     );
-    let _ =
-        writeln!(out, "    control_rate: {:?}, // Hz\n    physics_step: {:?}, // s", s.control_rate, s.physics_step);
+    let check = super::check_physics_step(spec.slowdown, 1.0 / s.control_rate);
+    let _ = writeln!(
+        out,
+        "    control_rate: {:?}, // Hz\n    physics_step: {:?}, // s; the plan was checked at {check:?} s (docs/performance.md)",
+        s.control_rate, s.physics_step
+    );
     // the laneway: the section's walls and roof or arch, its floor under the machine's
     // body (which stands below the heads' lowest reach); the rock ahead of the face, cut
     // to the section itself

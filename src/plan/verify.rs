@@ -5,9 +5,10 @@
 //! relative position converged within [`MAX_CONVERGENCE_STEP`] control steps and |e_p| at most
 //! [`MAX_TRACKING_ERROR_M`] from step 100 on) and, with a rock, it leaves no underbreak thicker
 //! than the cusp its passes leave (see [`underbreak_limit`]); with the cutting loads on, no
-//! drive asked for more than its power and no joint reached its effort limit. The check runs at a physics
-//! step of at most [`CHECK_PHYSICS_STEP`], whatever the written file's: at the default 10 ms
-//! a planned cycle's |e_p| reads up to a quarter low (docs/performance.md).
+//! drive asked for more than its power and no joint reached its effort limit. The check runs at the
+//! physics step the plan's timing needs ([`check_physics_step`]), whatever the written file's: at
+//! the default 10 ms the fastest planned cycle's |e_p| reads up to a quarter low
+//! (docs/performance.md).
 
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -26,9 +27,41 @@ pub const MAX_CONVERGENCE_STEP: usize = crate::output::report::CONVERGENCE_WITHI
 /// convergence threshold).
 pub const MAX_TRACKING_ERROR_M: f64 = crate::output::summary::CONVERGENCE_THRESHOLD_M;
 
-/// The longest physics step the check runs at, s: the cheapest whose figures agree with a
-/// 1 ms run's within 1 mm on the planned 5.2 x 4 m cycle (docs/performance.md).
+/// The physics step the check runs at for a plan at its fastest timing, s: the cheapest
+/// whose figures agree with a 1 ms run's within 1 mm on the planned 5.2 x 4 m cycle
+/// (docs/performance.md).
 pub const CHECK_PHYSICS_STEP: f64 = 0.0025;
+
+/// The physics step a plan slowed at least [`SLOW_TIMING`] times is checked and written
+/// at, s: the longest whose figures agree with a 1 ms run's on the loaded 5.2 x 4 m plans
+/// slowed 24.79x and 88.55x (docs/performance.md, "The loaded plan's physics step").
+pub const PLANNED_MAX_PHYSICS_STEP: f64 = 0.02;
+
+/// The least slowdown the longer step [`PLANNED_MAX_PHYSICS_STEP`] was found to hold at.
+/// At 6.61x the drives' peak efforts hold at no step: the steps of the rate command
+/// between control periods, met within one physics step, read higher the shorter the step.
+pub const SLOW_TIMING: f64 = 24.79;
+
+/// The physics step the check of a plan slowed `slowdown` times runs at, s, for a control
+/// `period`, a whole fraction of it: [`PLANNED_MAX_PHYSICS_STEP`] for a plan slowed at
+/// least [`SLOW_TIMING`] times, [`CHECK_PHYSICS_STEP`] for a faster one.
+pub fn check_physics_step(slowdown: f64, period: f64) -> f64 {
+    let bound = if slowdown >= SLOW_TIMING { PLANNED_MAX_PHYSICS_STEP } else { CHECK_PHYSICS_STEP };
+    whole_step(period, bound)
+}
+
+/// The physics step a plan slowed `slowdown` times is written with, s: the base
+/// scenario's `base_step`, or its check's step where that is longer (the cheapest step its
+/// figures hold at).
+pub fn planned_physics_step(base_step: f64, slowdown: f64, period: f64) -> f64 {
+    let check = check_physics_step(slowdown, period);
+    if check > base_step { check } else { base_step }
+}
+
+/// The longest step of at most `bound` that divides `period` whole, s.
+fn whole_step(period: f64, bound: f64) -> f64 {
+    period / (period / bound - 1e-9).ceil()
+}
 
 /// The checked run of a plan.
 #[derive(Clone, Debug)]
@@ -103,26 +136,26 @@ pub fn underbreak_limit(r: f64, spacing: f64, cell: f64) -> f64 {
     cusp.max(corner) + cell
 }
 
-/// Runs the scenario text of a plan, as the file `target`, and judges it.
+/// Runs the scenario text of a plan, as the file `target`, and judges it at a physics step
+/// of at most [`CHECK_PHYSICS_STEP`] (the fastest timing's).
 pub fn verify(text: &str, target: &Path, r: f64, spacing: f64) -> Result<Verdict, ScenarioError> {
-    verify_at(text, target, (r, spacing), true, &AtomicBool::new(false))
+    verify_at(text, target, (r, spacing), Some(CHECK_PHYSICS_STEP), &AtomicBool::new(false))
 }
 
-/// [`verify`] at the check's physics step (`fine`) or at the file's own; a run is given up
-/// once `stop` is set (its verdict then says it stopped).
+/// [`verify`] at a physics step of at most `check_step`, or at the file's own (None); a
+/// run is given up once `stop` is set (its verdict then says it stopped).
 pub(super) fn verify_at(
     text: &str,
     target: &Path,
     (r, spacing): (f64, f64),
-    fine: bool,
+    check_step: Option<f64>,
     stop: &AtomicBool,
 ) -> Result<Verdict, ScenarioError> {
     let written = Scenario::from_ron_str(text, target, &[])?;
     let (period, step) = (1.0 / written.scenario.control_rate, written.scenario.physics_step);
-    let model = if fine && step > CHECK_PHYSICS_STEP {
+    let model = if let Some(check) = check_step.filter(|&check| step > check * (1.0 + 1e-12)) {
         // whole substeps of the control period, none longer than the check's step
-        let substeps = (period / CHECK_PHYSICS_STEP - 1e-9).ceil();
-        let fine = format!("physics_step={:?}", period / substeps);
+        let fine = format!("physics_step={:?}", whole_step(period, check));
         Model::build(&Scenario::from_ron_str(text, target, &[fine])?)?
     } else {
         Model::build(&written)?
@@ -196,15 +229,33 @@ mod tests {
     }
 
     #[test]
+    fn a_plan_is_checked_finer_below_the_slow_timing_and_written_no_finer_than_its_check() {
+        // at 10 Hz: 2.5 ms (40 substeps) below 24.79x, 20 ms (5 substeps) from it on
+        assert_eq!(check_physics_step(1.0, 0.1), 0.0025);
+        assert_eq!(check_physics_step(24.78, 0.1), 0.0025);
+        assert_eq!(check_physics_step(24.79, 0.1), 0.02);
+        assert_eq!(check_physics_step(88.55, 0.1), 0.02);
+        // at 40 Hz (25 ms) 20 ms does not divide the period: 12.5 ms, two substeps
+        assert_eq!(check_physics_step(88.55, 0.025), 0.0125);
+        // at 7 Hz no round step divides 1/7 s: 1/7 / 58 = 2.463 ms, the longest ≤ 2.5 ms
+        let seventh = 1.0 / 7.0;
+        assert!((check_physics_step(1.0, seventh) - seventh / 58.0).abs() < 1e-15);
+        // the file keeps the base's step unless its check's is longer
+        assert_eq!(planned_physics_step(0.01, 1.0, 0.1), 0.01);
+        assert_eq!(planned_physics_step(0.01, 88.55, 0.1), 0.02);
+        assert_eq!(planned_physics_step(0.05, 88.55, 0.1), 0.05);
+    }
+
+    #[test]
     fn a_run_told_to_stop_is_judged_as_stopped_not_as_held() {
         let file =
             std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/plans/plan_5p2x4_no_loads.ron");
         let text = std::fs::read_to_string(&file).unwrap();
-        let verdict = verify_at(&text, &file, (0.5, 0.6), false, &AtomicBool::new(true)).unwrap();
+        let verdict = verify_at(&text, &file, (0.5, 0.6), None, &AtomicBool::new(true)).unwrap();
         let stopped = Fault::Failed { cause: crate::sim::run::STOPPED.into() };
         assert_eq!(verdict.faults.first(), Some(&stopped), "{:?}", verdict.faults);
         // and one that goes on holds (the shipped fixture is a plan that was written)
-        let held = verify_at(&text, &file, (0.5, 0.6), false, &AtomicBool::new(false)).unwrap();
+        let held = verify_at(&text, &file, (0.5, 0.6), None, &AtomicBool::new(false)).unwrap();
         assert!(held.faults.is_empty(), "{:?}", held.faults);
     }
 }

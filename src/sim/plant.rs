@@ -110,6 +110,9 @@ pub struct Plant {
     ranges: Vec<(f64, f64)>,
     t: f64,
     dt: f64,
+    /// How far ahead a drive's velocity command is read for [`Plant::resting`]: the
+    /// control period, over which the command holds.
+    command_horizon: f64,
     /// Whether the drives' efforts are worked out after each step (with `loads` on).
     track_efforts: bool,
     /// The generalized velocities as the last step began.
@@ -182,6 +185,7 @@ impl Plant {
             ranges,
             t: 0.0,
             dt: model.physics_step,
+            command_horizon: model.control_period,
             track_efforts: model.scenario.loads,
             v_before: vec![0.0; robot.ndofs()],
             efforts: vec![0.0; robot.ndofs()],
@@ -289,7 +293,8 @@ impl Plant {
 
     /// Which joints rested on a range stop over the last step, column order: the joint at
     /// the stop (within [`RESTING_TOLERANCE`]) or past it, its drive not asking to leave
-    /// the stop (a velocity target into the range, or a position target inside it), and
+    /// the stop (a velocity target that, held for the control period, takes it more
+    /// than the tolerance into the range, or a position target inside it), and
     /// its effort one the stop can give (pushing away from it, into the range). The stop
     /// can then carry the load, so the effort says nothing of the drive's limit (the
     /// rail locked in mode 1 rests on its lock throughout). All false unless the
@@ -345,8 +350,12 @@ impl Plant {
             let (lower, upper) = self.ranges[d];
             let q = joint.coords()[slot.axis as usize] as f64;
             let (target, servo) = (motor.target_pos as f64, motor.stiffness > 0.0);
-            let leaves_lower = motor.target_vel > 0.0 || (servo && target > lower + RESTING_TOLERANCE);
-            let leaves_upper = motor.target_vel < 0.0 || (servo && target < upper - RESTING_TOLERANCE);
+            // a velocity command leaves the stop if it aims the joint, over the control
+            // period it holds for, off the stop by more than the tolerance; a command of
+            // a few µrad/s (the solver's noise around a planned hold) does not
+            let aim = q + motor.target_vel as f64 * self.command_horizon;
+            let leaves_lower = aim > lower + RESTING_TOLERANCE || (servo && target > lower + RESTING_TOLERANCE);
+            let leaves_upper = aim < upper - RESTING_TOLERANCE || (servo && target < upper - RESTING_TOLERANCE);
             let on_lower = q <= lower + RESTING_TOLERANCE && !leaves_lower && effort >= 0.0;
             let on_upper = q >= upper - RESTING_TOLERANCE && !leaves_upper && effort <= 0.0;
             // a locked joint (the rail in mode 1) rests on its lock whatever holds it

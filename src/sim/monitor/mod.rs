@@ -692,8 +692,9 @@ impl Monitor {
         // the turn times its bounding radius
         if let Some((before, centers)) = &self.previous {
             for s in 0..self.shapes.len() {
-                let w = (before[s].rotation.inverse() * self.world[s].rotation).w.abs().min(1.0);
-                let turn = 2.0 * w.acos();
+                // the turn from the quaternion's vector part, as in `moved_since_check`
+                let q = before[s].rotation.inverse() * self.world[s].rotation;
+                let turn = 2.0 * q.xyz().length().atan2(q.w.abs());
                 self.moved[s] = (self.centers[s] - centers[s]).length() + turn * self.shapes[s].radius;
             }
         }

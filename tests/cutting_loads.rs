@@ -219,7 +219,8 @@ fn a_joint_on_its_stop_rests_under_a_hold_commanded_in_noise_and_leaves_it_when_
             })
             .collect::<Vec<bool>>()
     };
-    // onto the stop at 0.1 rad/s (0.2 s), the arm's weight then pressing it down
+    // onto the stop at 0.1 rad/s (in 0.2 s; driven so for 0.3 s), the arm's weight then
+    // pressing it down
     drive(&mut plant, -0.1, 3 * model.substeps);
     assert!(plant.read().q[pitch].abs() <= RESTING_TOLERANCE, "on the stop: {}", plant.read().q[pitch]);
     // a hold in noise: 3 µrad/s into the range aims 0.3 µrad off the stop over the period,

@@ -5,10 +5,11 @@
 //! relative position converged within [`MAX_CONVERGENCE_STEP`] control steps and |e_p| at most
 //! [`MAX_TRACKING_ERROR_M`] from step 100 on) and, with a rock, it leaves no underbreak thicker
 //! than the cusp its passes leave (see [`underbreak_limit`]); with the cutting loads on, no
-//! drive asked for more than its power and no joint reached its effort limit. The check runs at the
-//! physics step the plan's timing needs ([`check_physics_step`]), whatever the written file's: at
-//! the default 10 ms the fastest planned cycle's |e_p| reads up to a quarter low
-//! (docs/performance.md).
+//! drive asked for more than its power and no joint reached its effort limit. The planner's
+//! check runs at the physics step the plan's timing needs ([`check_physics_step`]), whatever
+//! the written file's: at the default 10 ms the fastest planned cycle's |e_p| reads up to a
+//! quarter low (docs/performance.md). [`verify`], which does not know the timing, runs at
+//! [`CHECK_PHYSICS_STEP`].
 
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -27,9 +28,9 @@ pub const MAX_CONVERGENCE_STEP: usize = crate::output::report::CONVERGENCE_WITHI
 /// convergence threshold).
 pub const MAX_TRACKING_ERROR_M: f64 = crate::output::summary::CONVERGENCE_THRESHOLD_M;
 
-/// The physics step the check runs at for a plan at its fastest timing, s: the cheapest
-/// whose figures agree with a 1 ms run's within 1 mm on the planned 5.2 x 4 m cycle
-/// (docs/performance.md).
+/// The physics step the check runs at for a plan slowed less than [`SLOW_TIMING`], s: the
+/// cheapest whose figures agree with a 1 ms run's within 1 mm on the planned 5.2 x 4 m
+/// cycle at its fastest timing (docs/performance.md).
 pub const CHECK_PHYSICS_STEP: f64 = 0.0025;
 
 /// The physics step a plan slowed at least [`SLOW_TIMING`] times is checked and written
@@ -51,11 +52,12 @@ pub fn check_physics_step(slowdown: f64, period: f64) -> f64 {
 }
 
 /// The physics step a plan slowed `slowdown` times is written with, s: the base
-/// scenario's `base_step`, or its check's step where that is longer (the cheapest step its
-/// figures hold at).
+/// scenario's `base_step`; for a plan slowed at least [`SLOW_TIMING`] times, its check's
+/// step where that is longer (the cheapest step its figures hold at, so its check is the
+/// file's own run).
 pub fn planned_physics_step(base_step: f64, slowdown: f64, period: f64) -> f64 {
     let check = check_physics_step(slowdown, period);
-    if check > base_step { check } else { base_step }
+    if slowdown >= SLOW_TIMING && check > base_step { check } else { base_step }
 }
 
 /// The longest step of at most `bound` that divides `period` whole, s.
@@ -244,6 +246,8 @@ mod tests {
         assert_eq!(planned_physics_step(0.01, 1.0, 0.1), 0.01);
         assert_eq!(planned_physics_step(0.01, 88.55, 0.1), 0.02);
         assert_eq!(planned_physics_step(0.05, 88.55, 0.1), 0.05);
+        // a fast plan keeps a base finer than its check
+        assert_eq!(planned_physics_step(0.001, 1.0, 0.1), 0.001);
     }
 
     #[test]

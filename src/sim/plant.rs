@@ -353,9 +353,12 @@ impl Plant {
             // a velocity command leaves the stop if it aims the joint, over the control
             // period it holds for, off the stop by more than the tolerance; a command of
             // a few µrad/s (the solver's noise around a planned hold) does not
-            let aim = q + motor.target_vel as f64 * self.command_horizon;
-            let leaves_lower = aim > lower + RESTING_TOLERANCE || (servo && target > lower + RESTING_TOLERANCE);
-            let leaves_upper = aim < upper - RESTING_TOLERANCE || (servo && target < upper - RESTING_TOLERANCE);
+            // (aimed from the stop: a joint a load sank past it leaves as it rises off it)
+            let travel = motor.target_vel as f64 * self.command_horizon;
+            let leaves_lower =
+                q.max(lower) + travel > lower + RESTING_TOLERANCE || (servo && target > lower + RESTING_TOLERANCE);
+            let leaves_upper =
+                q.min(upper) + travel < upper - RESTING_TOLERANCE || (servo && target < upper - RESTING_TOLERANCE);
             let on_lower = q <= lower + RESTING_TOLERANCE && !leaves_lower && effort >= 0.0;
             let on_upper = q >= upper - RESTING_TOLERANCE && !leaves_upper && effort <= 0.0;
             // a locked joint (the rail in mode 1) rests on its lock whatever holds it

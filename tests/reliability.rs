@@ -205,7 +205,12 @@ fn a_run_stopped_by_its_caller_keeps_the_steps_before_and_says_it_was_stopped() 
         }
         other => panic!("a stopped run is not {other:?}"),
     }
-    // up to the stop it is the run that goes on
-    let whole = dacr::sim::run(&model, &mut |_| {});
+    // up to the stop it is the run that goes on; it is told of every control step, the
+    // last too, and told stop at the last it still completes
+    let mut told = Vec::new();
+    let whole = dacr::sim::run(&model, &mut |k| told.push(k));
     assert_eq!(&whole.samples[..7], &stopped.samples[..]);
+    assert_eq!(told, (1..=model.control_steps).collect::<Vec<_>>());
+    let last = dacr::sim::run::run_while(&model, &mut |k| k < model.control_steps);
+    assert!(matches!(last.outcome, dacr::sim::run::Outcome::Completed), "{:?}", last.outcome);
 }

@@ -180,13 +180,13 @@ impl State {
                     loads.record(now, dt, plant.efforts(), plant.resting());
                 }
                 plant.link_poses_f32(&mut poses);
+                let closing = i == model.substeps;
                 let drums = match (self.cutting.as_mut(), &model.rock) {
-                    (Some(cutting), Some(rock)) => cutting.cut(rock, &poses, i == model.substeps),
+                    (Some(cutting), Some(rock)) => cutting.cut(rock, &poses, closing),
                     _ => [None, None],
                 };
                 // the monitor at the control step's end, and between once a shape has moved
                 // `clearance.check_spacing` since its last check
-                let closing = i == model.substeps;
                 let spacing = model.clearance.check_spacing as f32;
                 if closing || spacing <= 0.0 || monitor.moved_since_check(&poses) >= spacing {
                     monitor.check_with_rock(now, &poses, closing, rock_step(&self.cutting, drums));
@@ -198,7 +198,8 @@ impl State {
             if let Some(loads) = self.loads.as_mut() {
                 loads.end_control_step();
             }
-            if k + 1 < model.control_steps && !go_on(k + 1) {
+            // (every control step is told, the last too; the last is never stopped)
+            if !go_on(k + 1) && k + 1 < model.control_steps {
                 return Outcome::Failed { step: k + 1, t: self.t, cause: STOPPED.into() };
             }
         }

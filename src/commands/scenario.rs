@@ -27,7 +27,7 @@ pub struct ScenarioArgs {
     #[arg(long)]
     pub quiet: bool,
     /// Exit with status 3 if the run has an event of this kind (`proximity` also fails on
-    /// collisions), or leaves rock inside the design section thicker than
+    /// collisions; `hold`: a hold of the arm–arm guard), or leaves rock inside the design section thicker than
     /// --underbreak-tolerance (`underbreak`); repeat or separate by commas to join them, e.g.
     /// `--fail-on collision,underbreak` (default: none, the exit status is the run's).
     #[arg(long, value_enum, value_delimiter = ',')]
@@ -48,6 +48,8 @@ pub enum FailOn {
     Collision,
     Proximity,
     Underbreak,
+    /// A hold of the arm–arm guard (`supervisor.guard`).
+    Hold,
 }
 
 impl FailOn {
@@ -61,6 +63,11 @@ impl FailOn {
             FailOn::Proximity => (summary.collision_count + summary.proximity_count > 0).then(|| {
                 format!("{} collision(s), {} proximity event(s)", summary.collision_count, summary.proximity_count)
             }),
+            FailOn::Hold => summary
+                .supervision
+                .as_ref()
+                .filter(|s| s.hold_count > 0)
+                .map(|s| format!("{} guard hold(s), {:.1} s held", s.hold_count, s.hold_time_s)),
             FailOn::Underbreak => match &summary.cutting {
                 None => Some("no rock in the scenario: no underbreak to measure".into()),
                 Some(c) => match (c.underbreak_area_m2, c.underbreak_max_m) {
@@ -218,6 +225,14 @@ pub fn run(args: &ScenarioArgs) -> Result<ExitCode> {
             }
             eprintln!("{what}: fails --fail-on: {}", failures.join("; "));
             Ok(ExitCode::from(3))
+        }
+        Outcome::Deadlock { step, t, cause } => {
+            say!(
+                "{what}: STOPPED by the arm-arm guard at control step {step} (t = {t:.2} s): {cause}{clearances}; the {} samples before it are in {}",
+                run.samples.len(),
+                out.display()
+            );
+            Ok(ExitCode::from(1))
         }
         Outcome::Failed { step, t, cause } => {
             say!(

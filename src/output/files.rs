@@ -40,6 +40,7 @@ pub fn timeseries_csv(model: &Model, run: &Run) -> String {
         }
     }
     crate::output::loads::timeseries_header(model, run, &mut out);
+    crate::output::supervision::timeseries_header(run, &mut out);
     out.push('\n');
     for s in &run.samples {
         // the time from the step index, without the float noise of k × period
@@ -65,6 +66,7 @@ pub fn timeseries_csv(model: &Model, run: &Run) -> String {
             }
         }
         crate::output::loads::timeseries_row(model, run, s.step, &mut out);
+        crate::output::supervision::timeseries_row(run, s.step, &mut out);
         out.push('\n');
     }
     out
@@ -95,6 +97,7 @@ pub fn events_csv(model: &Model, run: &Run) -> String {
         out.push('\n');
     }
     crate::output::loads::events_rows(model, run, &mut out);
+    crate::output::supervision::events_rows(model, run, &mut out);
     out
 }
 

@@ -145,6 +145,9 @@ pub struct Summary {
     /// The picks' loads, the drives' efforts and the overloads, with a rock and `loads` on.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub loads: Option<crate::output::loads::LoadsSummary>,
+    /// The governed clocks and the guard's holds, in a supervised run.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub supervision: Option<crate::output::supervision::SupervisionSummary>,
 }
 
 /// A number that serde_json wrote as `null` because it was not finite: here only ever +∞.
@@ -315,6 +318,10 @@ impl Summary {
                 let failure = Failure { step: *step, t: on_step(*t, model.physics_step), cause: cause.clone() };
                 ("failed".to_string(), Some(failure))
             }
+            Outcome::Deadlock { step, t, cause } => {
+                let failure = Failure { step: *step, t: on_step(*t, model.physics_step), cause: cause.clone() };
+                ("deadlock".to_string(), Some(failure))
+            }
         };
         // times of the physics, on its steps
         let time = |t: f64| on_step(t, model.physics_step);
@@ -383,6 +390,7 @@ impl Summary {
             monitor_sweeps: m.sweeps,
             paper: PaperFigures::table_3(),
             loads,
+            supervision: crate::output::supervision::SupervisionSummary::of(model, run),
         }
     }
 }

@@ -10,9 +10,11 @@
 
 pub mod rock;
 pub mod cutter;
+pub mod supervisor;
 
 pub use cutter::CutterSpec;
 pub use rock::RockSpec;
+pub use supervisor::SupervisorSpec;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -82,6 +84,10 @@ pub struct Scenario {
     /// where a drum is in rock, so a run whose drums stay clear of the face moves as it
     /// would without them.
     pub loads: bool,
+    /// The machine's own supervision while it cuts: a feed governor that sets the plan's
+    /// clock from the drives' loads, an arm–arm guard that holds an arm before the heads
+    /// meet (default: neither: the plan's own timing).
+    pub supervisor: SupervisorSpec,
 }
 
 impl Default for Scenario {
@@ -106,6 +112,7 @@ impl Default for Scenario {
             clearance: ClearanceSpec::default(),
             output: None,
             loads: false,
+            supervisor: SupervisorSpec::default(),
         }
     }
 }

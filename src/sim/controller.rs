@@ -32,7 +32,7 @@ use crate::robot::pseudo_inverse::{PseudoInverse, PseudoInverseError, damped_pse
 use crate::scenario::{ControlLaw, JacobianAt, NullSpace};
 use crate::sim::model::Model;
 use crate::sim::plant::{Command, JointState};
-use crate::sim::trajectory::JointTarget;
+use crate::sim::trajectory::{JointTarget, PlanTimes};
 
 /// The command and what the controller saw on the way to it.
 #[derive(Clone, Debug)]
@@ -171,6 +171,20 @@ pub fn command_into<'a>(
     t: f64,
     work: &'a mut ControllerState,
 ) -> Result<&'a ControlStep, ControlError> {
+    let (now, next) = (PlanTimes::at(t), PlanTimes::at(t + model.control_period));
+    command_at(model, state, t, (&now, &next), work)
+}
+
+/// [`command_into`] at time `t` with the plan read where its clocks stand now and at the
+/// end of the period (a governed run's, `plan`): the relative controller tracks the plan
+/// at the clocks' pace.
+pub fn command_at<'a>(
+    model: &Model,
+    state: &JointState,
+    t: f64,
+    plan: (&PlanTimes, &PlanTimes),
+    work: &'a mut ControllerState,
+) -> Result<&'a ControlStep, ControlError> {
     let robot = &model.robot;
     let params = &model.controller;
     let dt = model.control_period;
@@ -179,8 +193,8 @@ pub fn command_into<'a>(
     let target = &mut step.target;
 
     // the plan now and at the end of the period
-    model.reference.at_into(t, target);
-    model.reference.at_into(t + dt, next);
+    model.reference.at_times_into(plan.0, target);
+    model.reference.at_times_into(plan.1, next);
     kinematics.update(robot, &target.q);
     let desired = kinematics.relative_pose();
     kinematics.update(robot, &next.q);

@@ -156,6 +156,8 @@ pub struct HeadLoad {
     pub torque: [f64; 3],
     /// Drive power applied, W.
     pub power: f64,
+    /// Drive power the picks demanded (more than `power` where the drive overloads), W.
+    pub demanded_power: f64,
     /// Most picks in rock at a physics step.
     pub picks_in_contact: usize,
     /// Mean chip depth of the cutting picks over the steps they cut, m.
@@ -405,6 +407,7 @@ impl Loads {
                 sum.torque[k] += load.torque[k];
             }
             sum.power += load.power;
+            sum.demanded_power += load.demanded_power;
             sum.picks_in_contact = sum.picks_in_contact.max(load.picks_in_contact);
             if load.picks_cutting > 0 {
                 sum.chip_depth += load.mean_depth;
@@ -507,6 +510,7 @@ impl Loads {
                 head.torque[k] /= n;
             }
             head.power /= n;
+            head.demanded_power /= n;
             head.chip_depth =
                 if self.depth_steps[arm] > 0 { head.chip_depth / self.depth_steps[arm] as f64 } else { 0.0 };
         }
@@ -516,6 +520,11 @@ impl Loads {
         self.effort_sums.fill(0.0);
         self.utilisation.fill(0.0);
         self.steps = 0;
+    }
+
+    /// The last control step closed.
+    pub fn last_sample(&self) -> Option<&LoadSample> {
+        self.report.samples.last()
     }
 
     /// The run's loads, open episodes closed at the last step.

@@ -21,6 +21,7 @@
 //! - [`cutting`]: drum poses ⇒ the face cut as the drums move through it, what each head removed
 //! - [`loads`]: (face, drum poses and velocities) ⇒ the picks' loads on the heads in the physics, efforts, overloads
 //! - [`monitor`]: link poses (and the face) ⇒ arm–arm, arm–platform and arm–wall events and minima
+//! - [`supervisor`]: (loads, the nearest arm–arm pair) ⇒ the plan's clocks: feed governor, arm–arm guard
 //! - [`run`]: `Model` ⇒ `Run`, the loop
 
 pub mod clock;
@@ -34,6 +35,7 @@ pub mod cutter;
 pub mod cutting;
 pub mod loads;
 pub mod monitor;
+pub mod supervisor;
 pub mod run;
 
 pub use run::{Outcome, Run, Sample, run};

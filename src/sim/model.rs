@@ -15,7 +15,7 @@ use crate::scenario::{
     ClearanceSpec, ControlLaw, Curve, JacobianAt, LanewaySpec, Mode, NullSpace, Scenario, ScenarioFile, SectionShape,
     TrajectorySpec,
 };
-use crate::scenario::{CutterSpec, RockSpec};
+use crate::scenario::{CutterSpec, RockSpec, SupervisorSpec};
 use crate::sim::cutter::Cutter;
 use crate::sim::rock::{DesignSection, Drum, RockModel};
 use crate::sim::trajectory::{ArmPath, ArmPlan, Reference, VirtualLinkTurn, point_times};
@@ -82,9 +82,26 @@ pub struct Model {
     /// The rock the drums cut, if the scenario has a face.
     pub rock: Option<RockSetup>,
     pub clearance: ClearanceSpec,
+    /// The machine's own supervision, checked (`None`: neither governor nor guard, the
+    /// plan's own timing).
+    pub supervisor: Option<Supervision>,
     /// Where the outputs go.
     pub output: PathBuf,
 }
+
+/// A supervised run's settings, checked.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Supervision {
+    pub spec: SupervisorSpec,
+    /// The plan's end, s: a run without a set `duration` ends once every plan clock has
+    /// reached it, within the control steps the slowest governed rate and the guard's
+    /// holds may need (`None`: the run lasts its `duration`).
+    pub plan_end: Option<f64>,
+}
+
+/// Hold times a supervised run without a set duration may spend beyond its governed
+/// cycle, in `guard.max_hold`s.
+pub const HOLDS_ALLOWED: f64 = 4.0;
 
 /// The rock of a run and the drums that cut it, checked.
 #[derive(Clone, Debug)]
@@ -149,6 +166,7 @@ impl Model {
         let controller = check.controller(s, timing.control_period)?;
         check.laneway_and_clearances(s, &robot, &initial)?;
         let rock = check.rock(s, &robot)?;
+        let (supervisor, control_steps) = check.supervisor(s, &reference, &rock, &timing, control_steps)?;
 
         let name = s.name.clone().unwrap_or_else(|| "scenario".into());
         check_name(&name).map_err(|problem| check.invalid("name", problem))?;
@@ -170,6 +188,7 @@ impl Model {
             laneway: s.laneway.clone(),
             rock,
             clearance: s.clearance,
+            supervisor,
             output,
         })
     }
@@ -533,6 +552,38 @@ impl Check<'_> {
             return Err(invalid("trajectory", point));
         }
         Ok(control_steps)
+    }
+
+    /// The supervisor's settings and the run's control steps: a supervised run without a
+    /// set duration gets the steps its slowest rate and its holds may need.
+    fn supervisor(
+        &self,
+        s: &Scenario,
+        reference: &Reference,
+        rock: &Option<RockSetup>,
+        timing: &Timing,
+        control_steps: usize,
+    ) -> Result<(Option<Supervision>, usize), ScenarioError> {
+        let spec = &s.supervisor;
+        spec.validate(s.clearance.arm_arm).map_err(|p| self.invalid("supervisor", p))?;
+        if spec.governor.is_none() && spec.guard.is_none() {
+            return Ok((None, control_steps));
+        }
+        if spec.governor.is_some() && !(s.loads && rock.is_some()) {
+            return Err(self.invalid(
+                "supervisor.governor",
+                "the governor reads the drives' loads: it needs a rock and `loads: true`".into(),
+            ));
+        }
+        if s.duration.is_some() {
+            return Ok((Some(Supervision { spec: spec.clone(), plan_end: None }), control_steps));
+        }
+        let plan_end = reference.duration();
+        let slowest = spec.governor.map_or(1.0, |g| g.rate_min.min(1.0));
+        let holds = spec.guard.map_or(0.0, |g| HOLDS_ALLOWED * g.max_hold);
+        let budget = ((plan_end / slowest + holds) / timing.control_period).ceil() as usize;
+        let most = MAX_CONTROL_STEPS.min(MAX_PHYSICS_STEPS / timing.substeps);
+        Ok((Some(Supervision { spec: spec.clone(), plan_end: Some(plan_end) }), budget.clamp(control_steps, most)))
     }
 
     /// Where the physics starts: the plan's first point, or `initial.joints`.

@@ -16,6 +16,7 @@ use crate::sim::loads::{Loads, LoadsReport};
 use crate::sim::model::Model;
 use crate::sim::monitor::{Monitor, MonitorReport, RockStep};
 use crate::sim::plant::{Plant, PlantError};
+use crate::sim::supervisor::{SupervisionReport, Supervisor};
 
 /// What the loop recorded at one control step.
 #[derive(Clone, Debug, PartialEq)]
@@ -60,6 +61,12 @@ pub enum Outcome {
         t: f64,
         cause: String,
     },
+    /// The arm–arm guard stopped the run: a hold that could not end (the arms never met).
+    Deadlock {
+        step: usize,
+        t: f64,
+        cause: String,
+    },
 }
 
 /// The cause of a run stopped by its caller ([`run_while`]).
@@ -78,6 +85,8 @@ pub struct Run {
     pub cutting: Option<CuttingReport>,
     /// The picks' loads, the drives' efforts and the overloads, with a rock and `loads` on.
     pub loads: Option<LoadsReport>,
+    /// The governed clocks, the holds and their episodes, in a supervised run.
+    pub supervision: Option<SupervisionReport>,
 }
 
 /// Runs a model to the end (or to its first failure). `progress` is told each control
@@ -97,6 +106,7 @@ pub fn run_while(model: &Model, go_on: &mut dyn FnMut(usize) -> bool) -> Run {
         monitor: Some(Monitor::new(model)),
         cutting: model.rock.as_ref().map(Cutting::new),
         loads: (model.scenario.loads && model.rock.is_some()).then(|| Loads::new(model)),
+        supervisor: model.supervisor.as_ref().map(|s| Supervisor::new(model, s)),
         physics_steps: 0,
         t: 0.0,
     };
@@ -115,7 +125,8 @@ pub fn run_while(model: &Model, go_on: &mut dyn FnMut(usize) -> bool) -> Run {
         _ => None,
     };
     let loads = state.loads.take().map(Loads::finish);
-    Run { samples: state.samples, outcome, physics_steps: state.physics_steps, monitor, cutting, loads }
+    let supervision = state.supervisor.take().map(|s| s.finish(state.t));
+    Run { samples: state.samples, outcome, physics_steps: state.physics_steps, monitor, cutting, loads, supervision }
 }
 
 /// What the loop has gathered so far (kept when a run fails).
@@ -124,6 +135,7 @@ struct State {
     monitor: Option<Monitor>,
     cutting: Option<Cutting>,
     loads: Option<Loads>,
+    supervisor: Option<Supervisor>,
     physics_steps: usize,
     /// Time of the last physics step, s.
     t: f64,
@@ -152,7 +164,15 @@ impl State {
 
             // sample the plant; solve Eq. (10)
             plant.read_into(&mut state);
-            let control = match controller::command_into(model, &state, t, &mut controller) {
+            let command = match self.supervisor.as_mut() {
+                None => controller::command_into(model, &state, t, &mut controller),
+                Some(supervisor) => {
+                    supervisor.record();
+                    let (now, next) = supervisor.period();
+                    controller::command_at(model, &state, t, (&now, &next), &mut controller)
+                }
+            };
+            let control = match command {
                 Ok(control) => control,
                 Err(e) => return Outcome::Failed { step: k, t, cause: e.to_string() },
             };
@@ -165,7 +185,10 @@ impl State {
                 // the feed's position at the step's start and its speed: on its feed the
                 // servo's velocity is then V, and the step ends at the feed's position at
                 // `now` (aimed at `now`, the position term would add a step's feed, V dt)
-                let (rail, rail_speed) = model.reference.rail_at(now - dt);
+                let (rail, rail_speed) = match &self.supervisor {
+                    None => model.reference.rail_at(now - dt),
+                    Some(supervisor) => supervisor.rail_at(model, (i - 1) as f64 * dt),
+                };
                 plant.drive_rail(rail, rail_speed);
                 // the picks' loads on the heads for this step, from the face as cut so far
                 if let (Some(loads), Some(cutting), Some(rock)) = (self.loads.as_mut(), &self.cutting, &model.rock) {
@@ -197,6 +220,19 @@ impl State {
             }
             if let Some(loads) = self.loads.as_mut() {
                 loads.end_control_step();
+            }
+            if let Some(supervisor) = self.supervisor.as_mut() {
+                let sample = self.loads.as_ref().and_then(Loads::last_sample);
+                let demanded = sample.map(|s| (s.heads.map(|h| h.demanded_power), s.utilisation.as_slice()));
+                let end = t + model.control_period;
+                if let Err(cause) = supervisor.end_control_step(model, end, demanded, monitor.last_sample(), &plant) {
+                    go_on(k + 1);
+                    return Outcome::Deadlock { step: k + 1, t: self.t, cause };
+                }
+                if supervisor.plan_done() {
+                    go_on(k + 1);
+                    return Outcome::Completed;
+                }
             }
             // (every control step is told, the last too; the last is never stopped)
             if !go_on(k + 1) && k + 1 < model.control_steps {

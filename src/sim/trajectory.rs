@@ -364,26 +364,55 @@ impl Reference {
     /// [`Reference::at`] into `target` (one entry a column, every entry written): no
     /// allocation.
     pub fn at_into(&self, t: f64, target: &mut JointTarget) {
+        self.at_times_into(&PlanTimes::at(t), target);
+    }
+
+    /// The desired joints and rates with the rail and each arm at its own plan time,
+    /// each rate scaled by its clock's rate (a governed or held run): no allocation.
+    pub fn at_times_into(&self, times: &PlanTimes, target: &mut JointTarget) {
         let JointTarget { q, q_dot } = target;
         assert_eq!((q.len(), q_dot.len()), (self.ndofs, self.ndofs), "one value per column");
         q.fill(0.0);
         q_dot.fill(0.0);
-        let (rail, rail_rate) = self.rail_at(t);
+        let (rail, rail_rate) = self.rail_at(times.rail);
         q[self.rail] = rail;
-        q_dot[self.rail] = rail_rate;
+        q_dot[self.rail] = rail_rate * times.rail_rate;
         let held = self.sump_time();
         for arm in Arm::BOTH {
             let plan = &self.arms[arm.index()];
-            let tau = t - held - plan.start_offset;
+            let tau = times.arms[arm.index()] - held - plan.start_offset;
             plan.path.write(tau.max(0.0), tau > 0.0, &plan.dofs, q, q_dot);
+            if times.arm_rates[arm.index()] != 1.0 {
+                for &d in &plan.dofs {
+                    q_dot[d] *= times.arm_rates[arm.index()];
+                }
+            }
         }
         if let Some(turn) = &self.virtual_link {
-            let (angle, rate) = turn.at(rail - self.rail_start, self.rail_speed);
+            let (angle, rate) = turn.at(rail - self.rail_start, self.rail_speed * times.rail_rate);
             for (d, sign) in turn.yaw_dofs.into_iter().zip(turn.signs) {
                 q[d] += sign * angle;
                 q_dot[d] += sign * rate;
             }
         }
+    }
+}
+
+/// Where each part of the plan is: the rail's and each arm's plan time, s, and the rate
+/// at which each clock runs (1: the plan's own timing, 0: held).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlanTimes {
+    pub rail: f64,
+    /// Left, right.
+    pub arms: [f64; 2],
+    pub rail_rate: f64,
+    pub arm_rates: [f64; 2],
+}
+
+impl PlanTimes {
+    /// Every part at time `t` of its plan, on the plan's timing.
+    pub fn at(t: f64) -> PlanTimes {
+        PlanTimes { rail: t, arms: [t, t], rail_rate: 1.0, arm_rates: [1.0, 1.0] }
     }
 }
 

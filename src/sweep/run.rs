@@ -160,6 +160,9 @@ fn execute(dir: &SweepDir, base: &Scenario, entry: &ManifestEntry, program: &str
                 Outcome::Failed { step, t, cause } => {
                     ("failed", Some(format!("at control step {step} (t = {t:.2} s): {cause}")))
                 }
+                Outcome::Deadlock { step, t, cause } => {
+                    ("deadlock", Some(format!("at control step {step} (t = {t:.2} s): {cause}")))
+                }
             };
             Outcomes {
                 record: record(status, reason),

@@ -872,6 +872,11 @@ impl Monitor {
     }
 
     /// Ends every open episode and returns what was found.
+    /// The smallest distances at the last check that recorded them (a control step's end).
+    pub fn last_sample(&self) -> Option<&ClearanceSample> {
+        self.report.series.last()
+    }
+
     pub fn finish(mut self) -> MonitorReport {
         for pair in &mut self.pairs {
             for slot in &mut pair.open {

@@ -85,13 +85,16 @@ fn with_one_clock_for_both_arms_a_hold_cannot_end_and_the_run_stops_before_the_h
 
 #[test]
 fn a_supervised_run_gives_the_same_outputs_from_the_same_seed() {
+    // the sump ends at 171.6 s: the last 18 s are cut under the governor
     let set = [
-        "duration=30.0",
+        "duration=190.0",
         "rock.strength_field=Some((seed: 7))",
         "supervisor=(governor: Some(()), guard: Some(()), clocks: PerArm)",
     ];
     let m = model("scenarios/hard_band.ron", &set);
     let (a, b) = (run(&m), run(&m));
+    let report = a.supervision.as_ref().expect("a supervised run");
+    assert!(report.samples.iter().any(|s| s.rate < 1.0), "the governor slowed the clock");
     assert_eq!(dacr::output::files::timeseries_csv(&m, &a), dacr::output::files::timeseries_csv(&m, &b));
     assert_eq!(dacr::output::files::events_csv(&m, &a), dacr::output::files::events_csv(&m, &b));
 }

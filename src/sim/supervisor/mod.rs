@@ -204,33 +204,35 @@ impl Supervisor {
             self.episode(0, limiting, t, SupervisionKind::GovernorLimit(reading.cause), rate, cause);
         }
         if let Some(guard) = self.guard.as_mut() {
-            let pair = clearance.and_then(|c| approach(c, plant));
-            let decision = match &pair {
-                Some(pair) => guard.step(t, pair),
-                None => Decision::Clear,
+            // no arm-arm pair measured exactly at this check: a hold stands, none starts
+            let Some(pair) = clearance.and_then(|c| approach(c, plant)) else {
+                self.closed(t, load);
+                return Ok(());
             };
+            let clearance = guard.clearance();
             self.held = [false; 2];
-            match decision {
+            match guard.step(t, &pair) {
                 Decision::Clear => self.episode(1, false, t, SupervisionKind::GuardHold { arm: 0 }, 0.0, String::new()),
                 Decision::Hold { arm, .. } => {
                     self.held[arm] = true;
-                    let pair = pair.expect("a hold has a pair");
-                    let cause = pair.describe(self.guard_clearance());
+                    let cause = pair.describe(clearance);
                     self.episode(1, true, t, SupervisionKind::GuardHold { arm }, pair.distance, cause);
                 }
                 Decision::Deadlock(cause) => return Err(cause),
             }
         }
+        self.closed(t, load);
+        Ok(())
+    }
+
+    /// Keeps the governor's load of the step that ended at `t` and notes when every clock
+    /// reached the plan's end.
+    fn closed(&mut self, t: f64, load: f64) {
         self.load = load;
         let done = self.clocks.iter().all(|&c| c >= self.report.plan_end);
         if done && self.report.cycle_time.is_none() {
             self.report.cycle_time = Some(t);
         }
-        Ok(())
-    }
-
-    fn guard_clearance(&self) -> f64 {
-        self.guard.as_ref().map_or(0.0, |g| g.clearance())
     }
 
     /// Whether the run is over: every clock has stopped at the plan's end (a run without

@@ -33,6 +33,8 @@ use crate::sim::Run;
 use crate::sim::laneway;
 use crate::sim::model::Model;
 use crate::sim::monitor::{Between, EventKind, Other};
+use crate::sim::supervisor::SupervisionKind;
+use crate::sim::supervisor::guard::side;
 
 /// The replay viewer (three.js 0.187.0 and dacr's replay, minified; MIT), pasted into
 /// every report as it is. `viewer/build.sh` refuses a bundle holding `</script`,
@@ -173,7 +175,9 @@ pub struct Closest {
     pub pair: Vec<Option<[usize; 2]>>,
 }
 
-/// One of the monitor's episodes.
+/// One of the monitor's episodes, or of the supervisor's (`governor`: the rate held below
+/// its fastest, `a` "both", `b` the cause, no distance; `hold`: the guard held arm `a`,
+/// `b` the cause, the pair's least distance).
 #[derive(Clone, Debug, Serialize)]
 pub struct Episode {
     pub kind: &'static str,
@@ -182,7 +186,7 @@ pub struct Episode {
     pub b: String,
     pub start: f64,
     pub end: f64,
-    pub min_distance: f64,
+    pub min_distance: Option<f64>,
 }
 
 /// A length rounded to 0.1 mm (and −0 written as 0).
@@ -421,8 +425,17 @@ pub fn replay(model: &Model, run: &Run) -> Replay {
             b: e.other.clone(),
             start: e.start,
             end: e.end,
-            min_distance: mm10(e.distance),
+            min_distance: Some(mm10(e.distance)),
         })
+        .chain(run.supervision.iter().flat_map(|r| &r.events).map(|e| {
+            let (kind, a, min_distance) = match e.kind {
+                SupervisionKind::GovernorLimit(_) => ("governor", "both", None),
+                SupervisionKind::GuardHold { arm } => ("hold", side(arm), Some(mm10(e.extreme))),
+            };
+            // an episode's last control step lasts a period
+            let end = e.end + model.control_period;
+            Episode { kind, between: "arm_arm", a: a.into(), b: e.cause.clone(), start: e.start, end, min_distance }
+        }))
         .collect();
 
     Replay {

@@ -217,6 +217,17 @@ pub struct CuttingSummary {
     pub design_area_m2: f64,
 }
 
+/// When the sump ended (s, the run's time) and where the rail's plan clock stood at the
+/// run's end `time`: the run's own time without a supervisor.
+fn rail_clock(model: &Model, run: &Run, time: f64) -> (f64, f64) {
+    let sump = model.reference.sump_time();
+    let Some(supervision) = &run.supervision else { return (sump.min(time), time) };
+    let clock = time - supervision.lag[0];
+    let period = model.control_period;
+    let sump_end = supervision.samples.iter().position(|s| s.plan_times[0] >= sump).map_or(time, |k| k as f64 * period);
+    (sump_end.min(time), clock)
+}
+
 impl CuttingSummary {
     fn of(model: &Model, run: &Run, loads: Option<&crate::output::loads::LoadsSummary>) -> Option<CuttingSummary> {
         let (rock, c) = (model.rock.as_ref()?, run.cutting.as_ref()?);
@@ -232,13 +243,14 @@ impl CuttingSummary {
         let per_hour = |v: f64, seconds: f64| if seconds > 0.0 { v / seconds * 3600.0 } else { 0.0 };
         let q = &c.quality;
         let grid = rock.model.grid();
-        // the rail's advance after the sump: the cycle repeated takes the face as far
-        let sump_time = model.reference.sump_time().min(time);
-        let (end, _) = model.reference.rail_at(time);
-        let (after_sump, _) = model.reference.rail_at(sump_time);
+        // the rail's advance after the sump: the cycle repeated takes the face as far; a
+        // supervised rail follows its own clock, so its plan is read there
+        let (sump_end, rail_clock) = rail_clock(model, run, time);
+        let (end, _) = model.reference.rail_at(rail_clock);
+        let (after_sump, _) = model.reference.rail_at(model.reference.sump_time().min(rail_clock));
         let advance = (end - after_sump).max(0.0);
         let advancing = model.mode == crate::scenario::Mode::Mode2 && model.reference.rail_speed > 0.0;
-        let advance_per_hour = advancing.then(|| per_hour(advance, time - sump_time));
+        let advance_per_hour = advancing.then(|| per_hour(advance, time - sump_end));
         // a section is formed only where the drums cut it open at the station
         let formed = q.cut_area > 0.0;
         Some(CuttingSummary {

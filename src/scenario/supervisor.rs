@@ -45,15 +45,18 @@ pub struct GovernorSpec {
     /// Set-point of the drums' demanded power, a share of the drive's rated power in
     /// (0, 1] (default: 0.9).
     pub power_set_point: f64,
-    /// Set-point of the joints' effort utilisation (|effort| / limit), in (0, 1] (default: 0.9).
+    /// Set-point of the joints' effort utilisation (|effort| / limit), in (0, 1] (default:
+    /// 0.8: a joint's effort rises for single physics steps up to a quarter above what the
+    /// look-ahead foresees, where a pick meets rock the face's cells did not show it).
     pub effort_set_point: f64,
     /// Proportional gain on the logarithm of the load: change of ln(rate) per change of
     /// ln(load) (default: 0.3).
     pub gain: f64,
     /// Integral gain, 1/s: change of ln(rate) per second per unit of ln(load) (default: 0.5).
     pub integral_gain: f64,
-    /// Fastest rise of the rate, 1/s, as a share of itself: a rise by at most a factor
-    /// exp(slew × the control period) a step; it falls at once (default: 0.3).
+    /// Fastest rise of each drum's allowed feed and of the clock's rate, 1/s, as a share of
+    /// itself: a rise by at most a factor exp(slew × the control period) a step; both fall
+    /// at once (default: 0.3).
     pub slew: f64,
 }
 
@@ -63,7 +66,7 @@ impl Default for GovernorSpec {
             rate_min: 0.02,
             rate_max: 1.0,
             power_set_point: 0.9,
-            effort_set_point: 0.9,
+            effort_set_point: 0.8,
             gain: 0.3,
             integral_gain: 0.5,
             slew: 0.3,

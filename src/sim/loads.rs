@@ -17,11 +17,11 @@
 //! A drum out of rock gets the zero load and its body is left untouched, so a run whose
 //! drums never touch rock moves exactly as without loads. No allocation per physics step.
 
-use rapier3d::na::Vector3;
+use rapier3d::na::{Rotation3, Vector3};
 
 use crate::robot::{JointValues, Pose};
 use crate::sim::cutter::force::calibration;
-use crate::sim::cutter::{DrumLoad, FeedWindow, RockAt, drum_load, specific_energy};
+use crate::sim::cutter::{Cutter, DrumLoad, FeedWindow, RockAt, drum_load, specific_energy};
 use crate::sim::cutting::Cutting;
 use crate::sim::model::{Model, RockSetup};
 use crate::sim::plant::{Plant, pose_to_f64};
@@ -158,6 +158,8 @@ pub struct HeadLoad {
     pub power: f64,
     /// Drive power the picks demanded (more than `power` where the drive overloads), W.
     pub demanded_power: f64,
+    /// The most they demanded at a physics step, W.
+    pub peak_demanded_power: f64,
     /// Most picks in rock at a physics step.
     pub picks_in_contact: usize,
     /// Mean chip depth of the cutting picks over the steps they cut, m.
@@ -330,16 +332,8 @@ impl Loads {
             velocities: [[0.0; 3]; 2],
             rates: [[0.0; 3]; 2],
             windows: [0, 1].map(|arm| {
-                let period = model.rock.as_ref().and_then(|r| r.drums[arm].as_ref()).map_or(0.0, |d| {
-                    let first = d
-                        .cutter
-                        .layout()
-                        .picks()
-                        .iter()
-                        .position(|p| matches!(p.face, crate::sim::cutter::Face::Lateral { .. }));
-                    first.and_then(|k| d.cutter.line_period(k)).unwrap_or(0.0)
-                });
-                FeedWindow::new(period, model.physics_step)
+                let drum = model.rock.as_ref().and_then(|r| r.drums[arm].as_ref());
+                FeedWindow::new(drum.map_or(0.0, |d| lateral_line_period(&d.cutter)), model.physics_step)
             }),
             feeds: [[0.0; 3]; 2],
             gap: model.control_period,
@@ -408,6 +402,7 @@ impl Loads {
             }
             sum.power += load.power;
             sum.demanded_power += load.demanded_power;
+            sum.peak_demanded_power = sum.peak_demanded_power.max(load.demanded_power);
             sum.picks_in_contact = sum.picks_in_contact.max(load.picks_in_contact);
             if load.picks_cutting > 0 {
                 sum.chip_depth += load.mean_depth;
@@ -537,4 +532,60 @@ impl Loads {
         self.report.events.sort_by(|a, b| a.start.total_cmp(&b.start));
         self.report
     }
+}
+
+/// The line period of a drum's lateral picks (the feed window's length, and the period over
+/// which their pattern on the face repeats), s; 0 without lateral picks.
+pub fn lateral_line_period(cutter: &Cutter) -> f64 {
+    let first = cutter.layout().picks().iter().position(|p| matches!(p.face, crate::sim::cutter::Face::Lateral { .. }));
+    first.and_then(|k| cutter.line_period(k)).unwrap_or(0.0)
+}
+
+/// What a drum's picks would take at one spin angle: the power they demand (W), and the
+/// force (N) and torque about the drum's centre (N·m) of the rock on the drum, W.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct LoadAhead {
+    /// The drum's centre, W, m.
+    pub centre: [f64; 3],
+    pub demanded_power: f64,
+    pub force: [f64; 3],
+    pub torque: [f64; 3],
+}
+
+/// The feed governor's look ahead: what head `arm`'s picks would take at each physics
+/// step of the control period from `t` (the spin angles at their mid-steps), with the drum
+/// where it is now (`link_poses`, the physics' poses) and fed at `velocity` (m/s) and
+/// `turn` (rad/s) on the face as cut so far, into `into` (emptied first); false without a
+/// drum. The chips are those of that feed held over a line period: what the drum would
+/// take once it has run at that feed that long.
+pub fn load_ahead(
+    model: &Model,
+    cutting: &Cutting,
+    link_poses: &[rapier3d::math::Pose],
+    (arm, (velocity, turn)): (usize, ([f64; 3], [f64; 3])),
+    t: f64,
+    into: &mut Vec<LoadAhead>,
+) -> bool {
+    into.clear();
+    let Some(rock) = &model.rock else { return false };
+    let Some(d) = rock.drums[arm].as_ref() else { return false };
+    let Some(link) = link_poses.get(d.link) else { return false };
+    let now: Pose = pose_to_f64(link) * d.local;
+    let (spin, dt) = (d.cutter.spin_rate(), model.physics_step);
+    // the drum now, and where the feed takes it in a line period, when its chips have caught up
+    let line = lateral_line_period(&d.cutter);
+    let mut ahead = now;
+    ahead.translation.vector += Vector3::from(velocity) * line;
+    ahead.rotation = Rotation3::from_scaled_axis(Vector3::from(turn) * line) * ahead.rotation;
+    for pose in [now, ahead] {
+        let moved = cutting.cut_pose(arm).is_some_and(|p| p != pose);
+        let surface = RockSurface { model: &rock.model, face: cutting.face(), drum: Some((pose, d.drum)), moved };
+        let centre = pose.translation.vector.into();
+        into.extend((0..model.substeps).map(|i| {
+            let angle = spin * (t + (i as f64 + 0.5) * dt);
+            let load = drum_load(&d.cutter, &pose, velocity, turn, angle, &surface);
+            LoadAhead { centre, demanded_power: load.demanded_power, force: load.force, torque: load.torque }
+        }));
+    }
+    true
 }

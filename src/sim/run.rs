@@ -12,7 +12,7 @@ use crate::robot::JointValues;
 use crate::robot::kinematics::head_poses;
 use crate::sim::controller::{self, ControlStep, ControllerState};
 use crate::sim::cutting::{Cutting, CuttingReport};
-use crate::sim::loads::{Loads, LoadsReport};
+use crate::sim::loads::{Loads, LoadsReport, load_ahead};
 use crate::sim::model::Model;
 use crate::sim::monitor::{Monitor, MonitorReport, RockStep};
 use crate::sim::plant::{Plant, PlantError};
@@ -223,9 +223,13 @@ impl State {
             }
             if let Some(supervisor) = self.supervisor.as_mut() {
                 let sample = self.loads.as_ref().and_then(Loads::last_sample);
-                let demanded = sample.map(|s| (s.heads.map(|h| h.demanded_power), s.utilisation.as_slice()));
                 let end = t + model.control_period;
-                if let Err(cause) = supervisor.end_control_step(model, end, demanded, monitor.last_sample(), &plant) {
+                let mut ahead = |arm_motion, into: &mut Vec<_>| match &self.cutting {
+                    Some(cutting) => load_ahead(model, cutting, &poses, arm_motion, end, into),
+                    None => false,
+                };
+                let clearance = monitor.last_sample();
+                if let Err(cause) = supervisor.end_control_step(model, end, sample, &mut ahead, clearance, &plant) {
                     go_on(k + 1);
                     return Outcome::Deadlock { step: k + 1, t: self.t, cause };
                 }

@@ -35,7 +35,10 @@ import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
 import * as P from './palette.js';
 
 const GROUPS = ['left', 'right', 'platform'];
-const KINDS = ['collision', 'proximity', 'cutting'];
+const KINDS = ['collision', 'proximity', 'cutting', 'governor', 'hold'];
+// the supervisor's episodes share the timeline's last lane; the page draws them, not the
+// scene, so their colours lie outside the scene's palette
+const SUPERVISION = { governor: '#8a94a6', hold: '#c8902a' };
 const SPEEDS = [0.25, 0.5, 1, 2, 4, 8];
 const VIEWS = ['3d', 'front', 'side', 'top'];
 const ARCH_FACETS = 64;
@@ -439,7 +442,7 @@ const CSS = `
 .dacr-rv-bar button:hover{background:#e8ecf2}
 .dacr-rv-bar .dacr-rv-time{margin-left:auto;font-variant-numeric:tabular-nums}
 .dacr-rv-timeline{padding:2px 8px 8px}
-.dacr-rv-bands{position:relative;height:18px;margin:0 7px}
+.dacr-rv-bands{position:relative;height:24px;margin:0 7px}
 .dacr-rv-band{position:absolute;height:5px;min-width:2px;border-radius:1px;cursor:pointer}
 .dacr-rv-slider{-webkit-appearance:none;appearance:none;width:100%;height:16px;margin:0;background:transparent}
 .dacr-rv-slider::-webkit-slider-runnable-track{height:4px;background:#c5ccd6;border-radius:2px}
@@ -588,15 +591,21 @@ class Replay {
     const frac = (t) => (span > 0 ? Math.min(1, Math.max(0, (t - t0) / span)) : 0);
     for (const e of episodes) {
       const b = el('div', 'dacr-rv-band', this.bands);
-      const lane = KINDS.indexOf(e.kind);
+      const supervised = e.kind in SUPERVISION;
+      const lane = Math.min(KINDS.indexOf(e.kind), 3);
       b.style.left = `${100 * frac(e.start)}%`;
       b.style.width = `${100 * (frac(e.end) - frac(e.start))}%`;
       b.style.top = `${1 + lane * 6}px`;
-      b.style.background = P.css(
-        e.kind === 'collision' ? P.COLOURS.collision : e.kind === 'proximity' ? P.COLOURS.proximity : P.COLOURS.face,
-      );
+      b.style.background = supervised
+        ? SUPERVISION[e.kind]
+        : P.css(
+            e.kind === 'collision' ? P.COLOURS.collision : e.kind === 'proximity' ? P.COLOURS.proximity : P.COLOURS.face,
+          );
       const md = e.min_distance === null ? '' : `, min ${fmt(e.min_distance, 3)} m`;
-      b.title = `${e.kind}, ${e.between.replace('_', '\u2013')}: ${e.a} \u2013 ${e.b}, ${fmt(e.start, 2)}\u2013${fmt(e.end, 2)} s${md}`;
+      const when = `${fmt(e.start, 2)}\u2013${fmt(e.end, 2)} s`;
+      b.title = supervised
+        ? `${e.kind === 'hold' ? `guard hold, ${e.a} arm` : 'governor slowed the plan'}: ${e.b}, ${when}${md}`
+        : `${e.kind}, ${e.between.replace('_', '\u2013')}: ${e.a} \u2013 ${e.b}, ${when}${md}`;
       b.onclick = () => this.setTime(e.start);
     }
   }
@@ -949,7 +958,7 @@ class Replay {
     // link states from the episodes
     const state = new Array(d.links.length).fill('');
     for (const e of this.activeEpisodes(k)) {
-      if (e.kind === 'cutting') continue;
+      if (e.kind === 'cutting' || e.kind in SUPERVISION) continue;
       for (const name of [e.a, e.b]) {
         const i = this.linkIndex.get(name);
         if (i === undefined) continue;
@@ -1030,7 +1039,14 @@ class Replay {
       if (c) lines.push(`${label}: ${fmt(c.dist, 3)} m${c.names ? ` (${escapeHtml(c.names.join(' \u2013 '))})` : ''}`);
     }
     const active = this.activeEpisodes(this.k).filter((e) => e.kind !== 'cutting');
-    for (const e of active) lines.push(`<span style="color:${P.css(e.kind === 'collision' ? P.COLOURS.collision : [190, 100, 0])}">${e.kind}: ${escapeHtml(e.a)} \u2013 ${escapeHtml(e.b)}</span>`);
+    for (const e of active) {
+      if (e.kind in SUPERVISION) {
+        const what = e.kind === 'hold' ? `guard holds the ${escapeHtml(e.a)} arm` : 'governor';
+        lines.push(`<span style="color:${SUPERVISION[e.kind]}">${what}: ${escapeHtml(e.b)}</span>`);
+        continue;
+      }
+      lines.push(`<span style="color:${P.css(e.kind === 'collision' ? P.COLOURS.collision : [190, 100, 0])}">${e.kind}: ${escapeHtml(e.a)} \u2013 ${escapeHtml(e.b)}</span>`);
+    }
     this.info.innerHTML = lines.join('<br>');
   }
 

@@ -12,13 +12,18 @@
 pub mod governor;
 pub mod guard;
 
-use crate::robot::kinematics::head_poses;
+use rapier3d::na::{DVector, Matrix6xX, Vector3, Vector6};
+
+use crate::robot::kinematics::{Kinematics, head_poses};
+use crate::robot::{Arm, Pose};
+use crate::sim::loads::lateral_line_period;
+use crate::sim::loads::{LoadAhead, LoadSample};
 use crate::sim::model::{Model, Supervision};
 use crate::sim::monitor::{ClearanceSample, Other};
-use crate::sim::plant::Plant;
+use crate::sim::plant::{Plant, pose_to_f64};
 use crate::sim::trajectory::{JointTarget, PlanTimes};
 
-use governor::{Cause, Governor};
+use governor::{Cause, Governor, Reading};
 use guard::{Approach, Decision, Guard};
 
 /// The supervisor's record of one control step, at its start.
@@ -84,12 +89,16 @@ pub struct Supervisor {
     clocks: [f64; 3],
     held: [bool; 2],
     rated: [Option<f64>; 2],
+    /// Each arm's readings over the last control periods that cover its drum's line
+    /// period, newest first.
+    recent: [Vec<Reading>; 2],
     /// The joints' names, column order.
     joints: Vec<String>,
     /// The columns whose efforts load each arm (its own and the shared, the rail's).
     arm_joints: [Vec<usize>; 2],
-    /// Room for the plan at a clock.
+    /// Room for the plan at a clock, and for the governor's look ahead.
     target: JointTarget,
+    ahead: Vec<LoadAhead>,
     /// The governor's episode under way, and the guard's.
     open: [Option<SupervisionEvent>; 2],
     report: SupervisionReport,
@@ -99,7 +108,13 @@ impl Supervisor {
     /// The supervisor of `model`'s run, its clocks at 0.
     pub fn new(model: &Model, supervision: &Supervision) -> Supervisor {
         let spec = &supervision.spec;
-        let rated = [0, 1].map(|arm| model.rock.as_ref().and_then(|r| r.drums[arm].as_ref()).map(|d| d.cutter.power()));
+        let drum = |arm: usize| model.rock.as_ref().and_then(|r| r.drums[arm].as_ref());
+        let rated = [0, 1].map(|arm| drum(arm).map(|d| d.cutter.power()));
+        let recent = [0, 1].map(|arm| {
+            let line = drum(arm).map_or(0.0, |d| lateral_line_period(&d.cutter));
+            let none = Reading { load: 0.0, cause: Cause::Power { arm } };
+            vec![none; ((line / model.control_period).ceil() as usize).clamp(1, 1 << 12)]
+        });
         let chains = &model.robot.chains;
         let arm_joints = [0, 1].map(|arm| {
             (0..model.robot.ndofs())
@@ -122,9 +137,11 @@ impl Supervisor {
             clocks: [0.0; 3],
             held: [false; 2],
             rated,
+            recent,
             joints: model.robot.dofs.iter().map(|d| d.name.clone()).collect(),
             arm_joints,
             target,
+            ahead: Vec::with_capacity(model.substeps),
             open: [None, None],
             report: SupervisionReport { plan_end, ..SupervisionReport::default() },
         }
@@ -166,13 +183,16 @@ impl Supervisor {
     }
 
     /// Closes the period that ended at `t`: the clocks move on, the governor reads the
-    /// loads (the drums' mean demanded power, W, the joints' peak utilisation), the guard
-    /// the monitor's last closing check; `Err` with the cause if a hold cannot end.
+    /// loads of the period (the drums' peak demanded power, the joints' peak utilisation)
+    /// and looks ahead (`ahead(arm, motion)`: what the arm's drum would take on the face as
+    /// it stands, moved so), the guard reads the monitor's last closing check; `Err` with
+    /// the cause if a hold cannot end.
     pub fn end_control_step(
         &mut self,
         model: &Model,
         t: f64,
-        demanded: Option<([f64; 2], &[f64])>,
+        loads: Option<&LoadSample>,
+        ahead: &mut LookAheadFn<'_>,
         clearance: Option<&ClearanceSample>,
         plant: &Plant,
     ) -> Result<(), String> {
@@ -184,15 +204,36 @@ impl Supervisor {
             }
         }
         let mut load = 0.0;
-        let speeds = self.governor.is_some().then(|| planned_speeds(model, &self.clocks, &mut self.target));
-        if let (Some(governor), Some(speeds)) = (self.governor.as_mut(), speeds) {
-            let readings = match demanded {
-                Some((power, utilisation)) => governor.readings(power, self.rated, utilisation, &self.arm_joints),
+        let motion = self.governor.is_some().then(|| planned_motion(model, &self.clocks, &mut self.target));
+        if let (Some(governor), Some(motion)) = (self.governor.as_mut(), motion) {
+            let now = match loads {
+                Some(sample) => {
+                    let power = sample.heads.map(|h| h.peak_demanded_power);
+                    governor.readings(power, self.rated, &sample.utilisation, &self.arm_joints)
+                }
                 None => governor.readings([0.0; 2], [None; 2], &[], &self.arm_joints),
             };
+            // each arm's highest over the last line period: its picks' pattern repeats once
+            // a line period, and its power and its joints' efforts with it
+            let readings: [Reading; 2] = std::array::from_fn(|arm| {
+                let recent = &mut self.recent[arm];
+                recent.rotate_right(1);
+                if let Some(newest) = recent.first_mut() {
+                    *newest = now[arm];
+                }
+                recent.iter().copied().fold(now[arm], |a, b| if b.load > a.load { b } else { a })
+            });
             let reading = if readings[1].load > readings[0].load { readings[1] } else { readings[0] };
             load = reading.load;
-            governor.step(readings.map(|r| r.load), speeds);
+            let look = loads.map(|sample| LookAhead::new(model, plant, sample, governor));
+            let samples = &mut self.ahead;
+            let mut ahead = |arm: usize, rate: f64| {
+                let look = look.as_ref()?;
+                let (v, w) = motion[arm];
+                let moved = (v.map(|x| x * rate), w.map(|x| x * rate));
+                ahead((arm, moved), samples).then(|| look.load(arm, samples, self.rated[arm], &self.arm_joints[arm]))
+            };
+            governor.step(readings.map(|r| r.load), motion.map(|m| speed(&m)), &mut ahead);
             let limiting = governor.limiting();
             let rate = governor.rate();
             let cause = match reading.cause {
@@ -301,17 +342,118 @@ fn approach(sample: &ClearanceSample, plant: &Plant) -> Option<Approach> {
     Some(Approach { distance: closest.distance, towards })
 }
 
-/// Each drum's planned speed (m/s, at the plan's timing) with the rail and the arms at
-/// the plan times `clocks` (rail, left, right): the heads' travel over the next control
-/// period of the plan.
-fn planned_speeds(model: &Model, clocks: &[f64; 3], target: &mut JointTarget) -> [f64; 2] {
+/// What the look-ahead needs to turn a drum's loads ahead into its arm's load: the arms'
+/// Jacobians where they stand, and each joint's effort with the rock's mean wrench of the
+/// period taken out (what its drive holds besides the rock).
+struct LookAhead {
+    jacobians: [Matrix6xX<f64>; 2],
+    heads: [Vector3<f64>; 2],
+    /// Each joint's effort besides the rock, N or N·m, and its limit.
+    besides: Vec<f64>,
+    limits: Vec<f64>,
+    power_set_point: f64,
+    effort_set_point: f64,
+}
+
+impl LookAhead {
+    fn new(model: &Model, plant: &Plant, sample: &LoadSample, governor: &Governor) -> LookAhead {
+        let kinematics = Kinematics::at(&model.robot, &plant.read().q);
+        let jacobians = [Arm::Left, Arm::Right].map(|arm| kinematics.arm_jacobian(arm));
+        let heads = kinematics.heads.map(|h| h.translation.vector);
+        // the drives hold τ = τ_besides − Jᵀ W: the rock's mean wrench W taken out
+        let mut besides: Vec<f64> = sample.efforts.iter().copied().collect();
+        for arm in 0..2 {
+            let h = &sample.heads[arm];
+            let held = Self::held(&jacobians[arm], heads[arm], h.force, h.torque, drum_centre(model, plant, arm));
+            for (b, x) in besides.iter_mut().zip(held.iter()) {
+                *b += x;
+            }
+        }
+        let (power_set_point, effort_set_point) = governor.set_points();
+        LookAhead {
+            jacobians,
+            heads,
+            besides,
+            limits: model.robot.dofs.iter().map(|d| d.limits.effort).collect(),
+            power_set_point,
+            effort_set_point,
+        }
+    }
+
+    /// Jᵀ [F; M at the head centre] for the rock's force and torque about the drum centre.
+    fn held(
+        jacobian: &Matrix6xX<f64>,
+        head: Vector3<f64>,
+        force: [f64; 3],
+        torque: [f64; 3],
+        centre: Vector3<f64>,
+    ) -> DVector<f64> {
+        let f = Vector3::from(force);
+        let m = Vector3::from(torque) + (centre - head).cross(&f);
+        jacobian.transpose() * Vector6::new(f.x, f.y, f.z, m.x, m.y, m.z)
+    }
+
+    /// The arm's load (over its set-point) at its drum's loads ahead: the highest over the
+    /// physics steps of its power over the drive's and its joints' efforts over their limits.
+    fn load(&self, arm: usize, samples: &[LoadAhead], rated: Option<f64>, joints: &[usize]) -> f64 {
+        samples.iter().fold(0.0f64, |most, s| {
+            let mut load = rated.filter(|p| *p > 0.0).map_or(0.0, |p| s.demanded_power / p / self.power_set_point);
+            let held = Self::held(&self.jacobians[arm], self.heads[arm], s.force, s.torque, s.centre.into());
+            for &d in joints {
+                let limit = self.limits.get(d).copied().unwrap_or(0.0);
+                if limit > 0.0 {
+                    load = load.max((self.besides[d] - held[d]).abs() / limit / self.effort_set_point);
+                }
+            }
+            most.max(load)
+        })
+    }
+}
+
+/// Where arm `arm`'s drum centre is now (W, m; its tip without a drum).
+fn drum_centre(model: &Model, plant: &Plant, arm: usize) -> Vector3<f64> {
+    let tip = model.robot.tips[arm];
+    let local = model.rock.as_ref().and_then(|r| r.drums[arm].as_ref()).map_or(Pose::identity(), |d| d.local);
+    let mut poses = Vec::new();
+    plant.link_poses_f32(&mut poses);
+    (pose_to_f64(&poses[tip]) * local).translation.vector
+}
+
+/// A drum's planned motion over a control period at the plan's timing: its centre's mean
+/// velocity (m/s) and its mean angular velocity (rad/s), W.
+pub type Motion = ([f64; 3], [f64; 3]);
+
+/// The loop's look ahead for the governor: what arm `arm`'s drum would take moved so, one
+/// entry a physics step of the coming period, into the room given; false without a drum.
+pub type LookAheadFn<'a> = dyn FnMut((usize, Motion), &mut Vec<LoadAhead>) -> bool + 'a;
+
+/// Each drum's planned motion with the rail and the arms at the plan times `clocks` (rail,
+/// left, right): its travel over the next control period of the plan (a head without a
+/// drum: its tip's).
+fn planned_motion(model: &Model, clocks: &[f64; 3], target: &mut JointTarget) -> [Motion; 2] {
     let period = model.control_period;
     let at = |c: [f64; 3]| PlanTimes { rail: c[0], arms: [c[1], c[2]], rail_rate: 1.0, arm_rates: [1.0, 1.0] };
+    let drums = |target: &JointTarget| {
+        let heads = head_poses(&model.robot, &target.q);
+        [0, 1].map(|arm| match model.rock.as_ref().and_then(|r| r.drums[arm].as_ref()) {
+            Some(d) => heads[arm] * d.local,
+            None => heads[arm],
+        })
+    };
     model.reference.at_times_into(&at(*clocks), target);
-    let now = head_poses(&model.robot, &target.q);
+    let now = drums(target);
     model.reference.at_times_into(&at(clocks.map(|c| c + period)), target);
-    let next = head_poses(&model.robot, &target.q);
-    [0, 1].map(|arm| (next[arm].translation.vector - now[arm].translation.vector).norm() / period)
+    let next = drums(target);
+    [0, 1].map(|arm| {
+        let v = (next[arm].translation.vector - now[arm].translation.vector) / period;
+        let w = (next[arm].rotation * now[arm].rotation.inverse()).scaled_axis() / period;
+        (v.into(), w.into())
+    })
+}
+
+/// A motion's speed, m/s.
+fn speed(motion: &Motion) -> f64 {
+    motion.0.iter().map(|x| x * x).sum::<f64>().sqrt()
 }
 
 /// Each drum's fastest planned speed over the plan up to `plan_end` (s), m/s.
@@ -319,7 +461,7 @@ fn fastest_speeds(model: &Model, plan_end: f64, target: &mut JointTarget) -> [f6
     let steps = (plan_end / model.control_period).ceil() as usize;
     (0..=steps).fold([0.0f64; 2], |most, k| {
         let t = k as f64 * model.control_period;
-        let v = planned_speeds(model, &[t; 3], target);
+        let v = planned_motion(model, &[t; 3], target).map(|m| speed(&m));
         [most[0].max(v[0]), most[1].max(v[1])]
     })
 }

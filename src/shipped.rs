@@ -46,6 +46,7 @@ pub const SCENARIOS: &[ShippedFile] = shipped_scenarios![
     "plan_5p2x4_arch1p5.ron",
     "plan_5x3p5_arch2p5.ron",
     "sweep_gains.ron",
+    "sweep_hard_band.ron",
     "sweep_mode2_64.ron",
     "sweep_swing.ron",
     "swing_offset.ron",

@@ -97,7 +97,7 @@ fn the_large_section_scenarios_are_what_the_planner_writes_with_and_without_load
     let base = Scenario::from_ron_str("()", Path::new("plan.ron"), &[]).unwrap();
     let robot = scenario_robot(&base).unwrap();
     // one of the slowdowns the check tries: a factor on the drives' feed estimate
-    let draft = plan(&base, &robot, &PlanSpec::section(5.2, 4.0), &target).unwrap();
+    let draft = plan(&base, &robot, &PlanSpec { governed: false, ..PlanSpec::section(5.2, 4.0) }, &target).unwrap();
     let feed = dacr::plan::feed_limit(&model_of(&draft.scenario_text, &target), 1.0).unwrap();
     let first = (feed.slowdown * 100.0).ceil() / 100.0;
     let tried = with_midpoints(dacr::plan::SLOWDOWNS.iter().map(|k| (first * k * 100.0).round() / 100.0).collect());
@@ -106,11 +106,16 @@ fn the_large_section_scenarios_are_what_the_planner_writes_with_and_without_load
     // threw off (dacr::plan::DAMPING_UNDER_LOAD)
     let damping = stated_damping(&shipped);
     assert!([base.scenario.controller.damping, dacr::plan::DAMPING_UNDER_LOAD].contains(&damping), "{damping}");
-    let loaded =
-        plan(&base_damped(damping), &robot, &PlanSpec { slowdown, ..PlanSpec::section(5.2, 4.0) }, &target).unwrap();
+    let loaded = plan(
+        &base_damped(damping),
+        &robot,
+        &PlanSpec { slowdown, governed: false, ..PlanSpec::section(5.2, 4.0) },
+        &target,
+    )
+    .unwrap();
     assert!(
         loaded.scenario_text == shipped,
-        "regenerate with: dacr plan --section 5.2x4 --out scenarios/plan_5p2x4.ron --force"
+        "regenerate with: dacr plan --section 5.2x4 --fixed-timing --out scenarios/plan_5p2x4.ron --force"
     );
 }
 
@@ -417,9 +422,9 @@ fn the_shipped_arched_scenarios_are_what_the_planner_writes() {
         assert!(shipped.contains(&format!("\n    loads: {loads},")), "{file}");
         let base = base_damped(stated_damping(&shipped));
         let robot = scenario_robot(&base).unwrap();
-        let spec = PlanSpec { arch_rise: rise, slowdown, loads, ..PlanSpec::section(width, height) };
+        let spec = PlanSpec { arch_rise: rise, slowdown, loads, governed: false, ..PlanSpec::section(width, height) };
         let plan = plan(&base, &robot, &spec, &target).unwrap();
-        let flag = if loads { "" } else { " --no-loads" };
+        let flag = if loads { " --fixed-timing" } else { " --no-loads" };
         assert!(
             plan.scenario_text == shipped,
             "regenerate with: dacr plan --section {width}x{height} --arch {rise}{flag} --out {file} --force"

@@ -64,7 +64,7 @@ fn the_first_slowdown_brings_the_heads_peak_feed_to_the_drives_feed_speed_in_coa
     let base = base("()");
     let robot = scenario_robot(&base).unwrap();
     let target = Path::new("plan_5p2x4.ron");
-    let draft = plan(&base, &robot, &PlanSpec::section(5.2, 4.0), target).unwrap();
+    let draft = plan(&base, &robot, &PlanSpec { governed: false, ..PlanSpec::section(5.2, 4.0) }, target).unwrap();
     let model = Model::build(&Scenario::from_ron_str(&draft.scenario_text, target, &[]).unwrap()).unwrap();
     let feed = feed_limit(&model, 1.0).expect("a rock and two cutters");
     // the sump: the drum's front half (0.5 m) plus the cycle's rail advance after the rail's
@@ -106,7 +106,7 @@ fn a_plan_is_slowed_from_the_drives_feed_until_its_loads_hold() {
     let base = base("(cutter: (scale: 0.2))");
     let robot = scenario_robot(&base).unwrap();
     let target = Path::new("plan_5x3_soft.ron");
-    let checked = checked(&base, &robot, &PlanSpec::section(5.0, 3.0), target).unwrap();
+    let checked = checked(&base, &robot, &PlanSpec { governed: false, ..PlanSpec::section(5.0, 3.0) }, target).unwrap();
     let feed = checked.feed.as_ref().expect("the loads are on by default");
     let first = (feed.slowdown * 100.0).ceil() / 100.0;
     assert!(first > 1.0, "the drives' feed slows even soft rock's first run: {first}");
@@ -164,6 +164,31 @@ fn a_plan_is_slowed_from_the_drives_feed_until_its_loads_hold() {
     let loads = checked.verdict.summary.loads.as_ref().expect("a loaded run");
     assert_eq!(loads.overload_count, 0);
     assert!(loads.joints.values().all(|j| j.peak_utilisation < 1.0));
+
+    // the same section governed (the default): the path at the arms' fastest timing, the
+    // feed governor setting the feed, holds in one run and cuts faster than the timing
+    // fixed for its rock
+    let governed = dacr::plan::checked(&base, &robot, &PlanSpec::section(5.0, 3.0), target).unwrap();
+    let plan = &governed.plan;
+    assert!(plan.spec.governed && plan.spec.slowdown == 1.0, "{:?}", plan.spec);
+    assert!(governed.attempts.is_empty(), "one run: {:?}", governed.attempts);
+    assert!(plan.scenario_text.contains(&format!(
+        "
+    supervisor: {},
+",
+        dacr::plan::GOVERNOR
+    )));
+    assert!(plan.scenario_text.contains("--overlap 0.5\n// Governed: "));
+    assert!(governed.verdict.faults.is_empty(), "{:?}", governed.verdict.faults);
+    let summary = &governed.verdict.summary;
+    assert_eq!(summary.loads.as_ref().expect("a loaded run").overload_count, 0);
+    let supervision = summary.supervision.as_ref().expect("a governed run");
+    let cycle = supervision.cycle_time_s.expect("the whole plan ran");
+    assert!(cycle > plan.cycle_duration, "the governor slowed the plan: {cycle} s for {} s", plan.cycle_duration);
+    // removed rock per hour over the first cycle, sump included: the run's own rate
+    let rate = |s: &dacr::output::summary::Summary| s.cutting.as_ref().expect("a rock").first_cycle_rate_m3_per_h;
+    let (fast, fixed) = (rate(summary), rate(&checked.verdict.summary));
+    assert!(fast > fixed, "governed {fast} m3/h, fixed at {slowdown}x {fixed} m3/h");
 }
 
 // The arched plans timed for the loads, each at the damping its check run chose: the

@@ -54,10 +54,15 @@ pub struct PlanArgs {
     #[arg(long)]
     pub force: bool,
     /// Plan without the cutting loads: the arms' fastest timing the controller follows, the
-    /// written scenario with `loads: false` (default: the loads on, the plan slowed until the
-    /// drives' power and the joints' effort limits carry them).
+    /// written scenario with `loads: false` (default: the loads on, the feed governor setting
+    /// the drums' feed in the run).
     #[arg(long)]
     pub no_loads: bool,
+    /// Plan at a fixed timing, slowed until the drives' power and the joints' effort limits
+    /// carry the loads in the strongest rock (default: the path at the arms' fastest timing,
+    /// the feed governor setting the feed in the run; tried first, and this where it fails).
+    #[arg(long, conflicts_with = "no_loads")]
+    pub fixed_timing: bool,
 }
 
 /// The checked run's folder beside the scenario file: `plans/plan_5p2x4.ron` ⇒ `plans/plan_5p2x4`.
@@ -96,6 +101,7 @@ pub fn spec(args: &PlanArgs) -> Result<PlanSpec> {
     spec.max_lift_length = args.max_lift_length;
     spec.max_lift_angle = args.max_lift_angle.to_radians();
     spec.loads = !args.no_loads;
+    spec.governed = !args.fixed_timing;
     dacr::plan::check(&spec)?;
     Ok(spec)
 }
@@ -175,6 +181,15 @@ pub fn run(args: &PlanArgs) -> Result<ExitCode> {
         println!("run and mended: {attempt}");
     }
     let summary = &checked.verdict.summary;
+    if let Some(supervision) = &summary.supervision {
+        println!(
+            "governed: the feed governor sets the feed; the run took {} s for the plan's {:.1} s (its rate {:.4} at the least, {:.4} on average)",
+            supervision.cycle_time_s.map_or("-".into(), |t| format!("{t:.1}")),
+            supervision.plan_duration_s,
+            supervision.min_rate,
+            supervision.mean_rate
+        );
+    }
     println!(
         "run before it was written{} at a {} s physics step: converged at step {}, max |e_p| after step 100 {:.4} m, {} collision(s), min arm-arm {:.3} m",
         if plan.spec.slowdown > 1.0 { format!(" (slowed {}x)", plan.spec.slowdown) } else { String::new() },

@@ -111,7 +111,18 @@ pub struct PlanSpec {
     /// The sump runs this many times slower than its estimate ([`sump_for`]; default: 1;
     /// [`checked`] slows a sump whose loads overload it).
     pub sump_slowdown: f64,
+    /// With the loads on: the written scenario runs the path at this timing with the feed
+    /// governor on ([`GOVERNOR`]), which sets the feed in the run, and [`checked`] tries it
+    /// first (default: true; false: the fixed timings of `--fixed-timing`).
+    pub governed: bool,
 }
+
+/// The feed governor a governed plan is written with: the drums' power held to 0.8 and
+/// the joints' efforts to 0.7 of their limits (below the governor's defaults: single
+/// physics steps rise above what its look-ahead foresees), its clock as slow as
+/// [`MAX_SLOWDOWN`] allows, both arms on one clock (the relative path holds), no guard
+/// (the plan's run shows it collision-free).
+pub const GOVERNOR: &str = "(governor: Some((rate_min: 0.0033333333333333335, power_set_point: 0.8, effort_set_point: 0.7)), guard: None, clocks: Shared)";
 
 impl PlanSpec {
     /// A section of the given size with the defaults.
@@ -130,6 +141,7 @@ impl PlanSpec {
             slowdown: 1.0,
             loads: true,
             sump_slowdown: 1.0,
+            governed: true,
         }
     }
 }
@@ -277,6 +289,8 @@ pub struct Attempt {
     pub damping: f64,
     /// How many times slower than its estimate the sump was.
     pub sump_slowdown: f64,
+    /// Whether the feed governor set its feed.
+    pub governed: bool,
     pub faults: Vec<Fault>,
 }
 
@@ -285,9 +299,10 @@ impl std::fmt::Display for Attempt {
         let faults: Vec<String> = self.faults.iter().map(|x| x.to_string()).collect();
         let sump =
             if self.sump_slowdown > 1.0 { format!(", the sump slowed {}x", self.sump_slowdown) } else { String::new() };
+        let timing = if self.governed { "governed" } else { "slowdown" };
         write!(
             f,
-            "slowdown {} and pass margin {} (at a {} s physics step, damping {}{sump}): {}",
+            "{timing} {} and pass margin {} (at a {} s physics step, damping {}{sump}): {}",
             self.slowdown,
             self.pass_margin,
             self.physics_step,
@@ -297,7 +312,12 @@ impl std::fmt::Display for Attempt {
     }
 }
 
-/// Plans the cycle and runs it before it is written: a plan the controller cannot follow,
+/// Plans the cycle and runs it before it is written. A governed plan (`spec.governed`, the
+/// loads on) is the path at `spec.slowdown` (1: the arms' fastest timing) with the feed
+/// governor on ([`GOVERNOR`]): one run, at its own physics step, shows it holds. One that
+/// does not, and a plan at fixed timings (`governed: false`), go as follows.
+///
+/// A plan at fixed timings the controller cannot follow,
 /// or whose cutting loads overload a drive or a joint (and so may throw the heads into each
 /// other or a wall), is slowed ([`SLOWDOWNS`]; with the
 /// loads on, from the timing at which the heads' peak feed is the drives' feed speed in
@@ -323,6 +343,55 @@ pub fn checked_reporting(
     spec: &PlanSpec,
     target: &Path,
     progress: &mut dyn FnMut(&str),
+) -> Result<Checked, PlanError> {
+    // a governed plan: the path at its timing, the governor setting the feed in one run;
+    // one that does not hold is planned at fixed timings, as `--fixed-timing` plans it
+    // (a run the loads throw off its path is run again with the pseudo-inverse damped, as
+    // at fixed timings)
+    let mut tried: Vec<Attempt> = Vec::new();
+    let mut damping = base.scenario.controller.damping;
+    if spec.loads && spec.governed {
+        loop {
+            let mut damped = base.clone();
+            damped.scenario.controller.damping = damping;
+            let plan = plan(&damped, robot, spec, target)?;
+            let what = format!("governed, pass margin {}, damping {damping}", spec.pass_margin);
+            let verdict = judge(&plan, target, true, &what, progress)?;
+            if verdict.faults.is_empty() {
+                return Ok(Checked { plan, verdict, attempts: tried, feed: None });
+            }
+            let lost = verdict.faults.iter().any(|f| matches!(f, Fault::Tracking { .. }));
+            tried.push(Attempt {
+                slowdown: spec.slowdown,
+                pass_margin: spec.pass_margin,
+                physics_step: verdict.summary.physics_step_s,
+                damping,
+                sump_slowdown: spec.sump_slowdown,
+                governed: true,
+                faults: verdict.faults,
+            });
+            if !(lost && damping < DAMPING_UNDER_LOAD) {
+                break;
+            }
+            damping = DAMPING_UNDER_LOAD;
+        }
+    }
+    let fixed = PlanSpec { governed: false, ..spec.clone() };
+    let mut checked = fixed_timings(base, robot, &fixed, target, progress, &tried)?;
+    tried.append(&mut checked.attempts);
+    checked.attempts = tried;
+    Ok(checked)
+}
+
+/// [`checked_reporting`] at fixed timings: the ladder of slowed timings and denser passes;
+/// `tried`, the runs before it, for the refusal's reasons.
+fn fixed_timings(
+    base: &ScenarioFile,
+    robot: &Robot,
+    spec: &PlanSpec,
+    target: &Path,
+    progress: &mut dyn FnMut(&str),
+    tried: &[Attempt],
 ) -> Result<Checked, PlanError> {
     let feed = if spec.loads {
         let draft = plan(base, robot, spec, target)?;
@@ -411,6 +480,7 @@ pub fn checked_reporting(
                             physics_step,
                             damping,
                             sump_slowdown,
+                            governed: false,
                             faults: quick.faults,
                         });
                     }
@@ -425,6 +495,7 @@ pub fn checked_reporting(
                 physics_step,
                 damping,
                 sump_slowdown,
+                governed: false,
                 faults,
             });
             let faults = &attempts.last().expect("just pushed").faults;
@@ -483,7 +554,7 @@ pub fn checked_reporting(
         }
         underbreak = Some(left);
     }
-    let tried: Vec<String> = attempts.iter().map(|a| a.to_string()).collect();
+    let tried: Vec<String> = tried.iter().chain(&attempts).map(|a| a.to_string()).collect();
     Err(PlanError::Refused { tried: tried.join(" | "), advice })
 }
 
@@ -637,6 +708,9 @@ fn plan_with(
     let text = draft(start_offset, sump);
     let model = build(&text, target)?;
     let (min_head_distance, max_face_deviation) = distances(&model, face);
+    // a governed plan: the same path and timing, the feed governor on in its run
+    let governed = spec.loads && spec.governed;
+    let text = if governed { with_governor(&text) } else { text };
     let path_duration = segment_steps.iter().map(|&s| s as f64).sum::<f64>() * period;
     Ok(Plan {
         spec: spec.clone(),
@@ -654,13 +728,23 @@ fn plan_with(
         path_duration,
         cycle_duration: model.duration(),
         physics_step,
-        check_step: check_physics_step(spec.slowdown, period),
+        // a governed plan is checked at its own step: the governor holds the drums at the
+        // drives' limits, and its figures hold at 10 ms and 20 ms alike (docs/plan.md)
+        check_step: if governed { physics_step } else { check_physics_step(spec.slowdown, period) },
         sump,
         min_head_distance,
         max_face_deviation,
         trimmed: trim,
         scenario_text: text,
     })
+}
+
+/// A planned scenario's text with the feed governor on ([`GOVERNOR`]), before its last `)`.
+fn with_governor(text: &str) -> String {
+    let body = text.trim_end().strip_suffix(')').unwrap_or(text);
+    format!(
+        "{body}    // the feed governor sets the feed in the run: the drums at their drives' power\n    supervisor: {GOVERNOR},\n)\n"
+    )
 }
 
 /// Where the section sits and the heights of its passes.

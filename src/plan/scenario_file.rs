@@ -46,8 +46,20 @@ pub(super) fn scenario_text(
         spec.height,
         if spec.arch_rise > 0.0 { format!(" --arch {}", spec.arch_rise) } else { String::new() },
         spec.overlap,
-        if spec.loads { "" } else { " --no-loads" }
+        if !spec.loads {
+            " --no-loads"
+        } else if !spec.governed {
+            " --fixed-timing"
+        } else {
+            ""
+        }
     );
+    if spec.loads && spec.governed {
+        let _ = writeln!(
+            out,
+            "// Governed: the path at the arms' fastest timing, the feed governor setting the drums' feed in the run (docs/supervision.md)."
+        );
+    }
     if spec.slowdown != 1.0 || spec.pass_margin != PlanSpec::section(1.0, 1.0).pass_margin {
         let _ = writeln!(
             out,

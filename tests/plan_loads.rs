@@ -270,3 +270,42 @@ fn the_shipped_plan_cuts_its_section_in_coal_with_no_drive_or_joint_overloaded()
     // cut with no overload: the rates are the machine's
     assert_eq!(cut.rates_within_limits, Some(true), "{:?}", summary.loads.map(|l| l.overload_count));
 }
+
+#[test]
+fn with_a_harder_stratum_the_governed_plan_cuts_more_an_hour_than_the_timing_fixed_for_it() {
+    // the 5.2 x 4 m section in coal with a sandstone stratum and a seeded strength field
+    let base_file = repo_path("tests/fixtures/plans/sandstone_base.ron");
+    let base = Scenario::load(&base_file, &[]).unwrap();
+    let robot = scenario_robot(&base).unwrap();
+
+    // at a fixed timing, planned for its strongest rock (`dacr plan --fixed-timing`, 33 s
+    // a plan): the fixture is what the planner writes at the slowdown its check chose
+    let fixed_file = repo_path("tests/fixtures/plans/plan_5p2x4_sandstone_fixed.ron");
+    let fixed_text = std::fs::read_to_string(&fixed_file).unwrap();
+    let slowdown: f64 = fixed_text
+        .split_once("slowed ")
+        .and_then(|(_, rest)| rest.split_once('x'))
+        .map(|(v, _)| v.parse().unwrap())
+        .expect("the header says its slowdown");
+    let spec = PlanSpec { slowdown, governed: false, ..PlanSpec::section(5.2, 4.0) };
+    let replanned = plan(&base, &robot, &spec, &fixed_file).unwrap();
+    assert!(
+        replanned.scenario_text == fixed_text,
+        "regenerate with: dacr plan --section 5.2x4 --scenario sandstone_base.ron --fixed-timing --out plan_5p2x4_sandstone_fixed.ron --force (in tests/fixtures/plans)"
+    );
+    let (_, fixed) = run_and_summarise(&Model::build(&Scenario::load(&fixed_file, &[]).unwrap()).unwrap());
+    assert_eq!(fixed.loads.as_ref().expect("loads").overload_count, 0, "the fixed timing holds");
+
+    // governed (the default): one run, no overload
+    let target = repo_path("tests/fixtures/plans/plan_5p2x4_sandstone_governed.ron");
+    let governed = checked(&base, &robot, &PlanSpec::section(5.2, 4.0), &target).unwrap();
+    assert!(governed.attempts.is_empty(), "{:?}", governed.attempts);
+    assert!(governed.verdict.faults.is_empty(), "{:?}", governed.verdict.faults);
+    let summary = &governed.verdict.summary;
+    assert_eq!(summary.loads.as_ref().expect("loads").overload_count, 0);
+
+    // the rock removed an hour over the first cycle, sump included
+    let rate = |s: &dacr::output::summary::Summary| s.cutting.as_ref().expect("a rock").first_cycle_rate_m3_per_h;
+    let (fast, slow) = (rate(summary), rate(&fixed));
+    assert!(fast > slow, "governed {fast} m3/h, fixed at {slowdown}x {slow} m3/h");
+}

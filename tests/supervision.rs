@@ -214,3 +214,23 @@ fn the_hard_band_governed_cuts_its_whole_cycle_with_no_overload_and_no_collision
         fixed_cut.removed_volume_m3
     );
 }
+
+#[test]
+fn with_the_supervisor_off_every_output_is_what_the_build_before_the_look_ahead_wrote() {
+    // tests/fixtures/outputs/hard_band_180s: the rock, the loads, the sump and the band's
+    // first cut, as `dacr scenario hard_band.ron --set duration=180.0` wrote them before
+    // this stage's governor changed (its README says which build)
+    use sha2::{Digest, Sha256};
+    let m = model("scenarios/hard_band.ron", &["duration=180.0"]);
+    let ran = run(&m);
+    assert!(ran.supervision.is_none());
+    let stored = |name: &str| std::fs::read_to_string(format!("tests/fixtures/outputs/hard_band_180s/{name}")).unwrap();
+    assert!(dacr::output::files::events_csv(&m, &ran) == stored("events.csv"), "events.csv differs");
+    let summary = Summary::of(&m, &ran).with_overrides(&["duration=180.0".to_string()]);
+    let mut summary = serde_json::to_string_pretty(&summary).unwrap();
+    summary.push('\n');
+    assert!(summary == stored("summary.json"), "summary.json differs");
+    let timeseries = dacr::output::files::timeseries_csv(&m, &ran);
+    let digest: String = Sha256::digest(timeseries.as_bytes()).iter().map(|b| format!("{b:02x}")).collect();
+    assert_eq!(format!("{digest}  timeseries.csv\n"), stored("timeseries.csv.sha256"));
+}

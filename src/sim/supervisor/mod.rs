@@ -360,11 +360,13 @@ impl LookAhead {
         let kinematics = Kinematics::at(&model.robot, &plant.read().q);
         let jacobians = [Arm::Left, Arm::Right].map(|arm| kinematics.arm_jacobian(arm));
         let heads = kinematics.heads.map(|h| h.translation.vector);
+        let mut poses = Vec::with_capacity(model.robot.links.len());
+        plant.link_poses_f32(&mut poses);
         // the drives hold τ = τ_besides − Jᵀ W: the rock's mean wrench W taken out
         let mut besides: Vec<f64> = sample.efforts.iter().copied().collect();
         for arm in 0..2 {
             let h = &sample.heads[arm];
-            let held = Self::held(&jacobians[arm], heads[arm], h.force, h.torque, drum_centre(model, plant, arm));
+            let held = Self::held(&jacobians[arm], heads[arm], h.force, h.torque, drum_centre(model, &poses, arm));
             for (b, x) in besides.iter_mut().zip(held.iter()) {
                 *b += x;
             }
@@ -410,13 +412,11 @@ impl LookAhead {
     }
 }
 
-/// Where arm `arm`'s drum centre is now (W, m; its tip without a drum).
-fn drum_centre(model: &Model, plant: &Plant, arm: usize) -> Vector3<f64> {
-    let tip = model.robot.tips[arm];
+/// Where arm `arm`'s drum centre is, at the physics' link poses `poses` (W, m; its tip
+/// without a drum).
+fn drum_centre(model: &Model, poses: &[rapier3d::math::Pose], arm: usize) -> Vector3<f64> {
     let local = model.rock.as_ref().and_then(|r| r.drums[arm].as_ref()).map_or(Pose::identity(), |d| d.local);
-    let mut poses = Vec::new();
-    plant.link_poses_f32(&mut poses);
-    (pose_to_f64(&poses[tip]) * local).translation.vector
+    poses.get(model.robot.tips[arm]).map_or(Vector3::zeros(), |p| (pose_to_f64(p) * local).translation.vector)
 }
 
 /// A drum's planned motion over a control period at the plan's timing: its centre's mean

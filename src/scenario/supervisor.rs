@@ -47,7 +47,7 @@ pub struct GovernorSpec {
     pub power_set_point: f64,
     /// Set-point of the joints' effort utilisation (|effort| / limit), in (0, 1] (default:
     /// 0.8: a joint's effort rises for single physics steps up to a quarter above what the
-    /// look-ahead foresees, where a pick meets rock the face's cells did not show it).
+    /// look-ahead foresees).
     pub effort_set_point: f64,
     /// Proportional gain on the logarithm of the load: change of ln(rate) per change of
     /// ln(load) (default: 0.3).
